@@ -1,0 +1,116 @@
+# vlayer -- plain Makefile.
+#   make            the core library and both front ends
+#   make run        the TUI on presets/default.ini
+#   make test       the whole test suite (unit, physics, determinism, fronts)
+#   make sanitize   the suite under ASan + UBSan
+#   make bench      throughput, side by side with LAMMPS when installed
+#   make install    PREFIX=/usr/local DESTDIR=
+# Missing Debian packages are installed first (.ci/install-deps). V=1 for
+# full command lines. CFLAGS from the command line are appended to, not replaced.
+
+BUILD   ?= build
+PREFIX  ?= /usr/local
+CC      ?= cc
+OPT     ?= -O2
+CFLAGS  ?=
+LDFLAGS ?=
+
+PKGS      := gsl ncursesw inih
+PC_CFLAGS  = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+PC_LIBS    = $(shell pkg-config --libs gsl inih 2>/dev/null)
+CURSES_LIBS = $(shell pkg-config --libs ncursesw 2>/dev/null)
+CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null)
+
+# Determinism: no contraction into FMA, never -ffast-math.
+VL_CFLAGS := -std=gnu11 $(OPT) -g -Wall -Wextra -Wshadow -Wno-unused-parameter \
+             -ffp-contract=off -fno-fast-math -Icore -MMD -MP $(PC_CFLAGS) $(CFLAGS)
+VL_LIBS    = $(PC_LIBS) -lm
+
+ifeq ($(V),1)
+Q :=
+else
+Q := @
+endif
+
+CORE_SRC  := $(wildcard core/*.c)
+CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/%.o)
+LIB       := $(BUILD)/libvlayer.a
+TUI_SRC   := $(wildcard tui/*.c)
+HL_SRC    := $(wildcard headless/*.c)
+TEST_SRC  := $(wildcard tests/test_*.c)
+TEST_BIN  := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+BENCH_SRC := $(wildcard tests/bench/*.c)
+BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
+FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
+
+.PHONY: all deps lib run test check sanitize bench figures fuzz install clean
+
+all: deps
+	$(Q)$(MAKE) --no-print-directory lib $(FRONTS)
+
+deps:
+	$(Q)sh .ci/install-deps $(DEPS_EXTRA)
+
+lib: $(LIB)
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(VL_CFLAGS) -c $< -o $@
+
+$(LIB): $(CORE_OBJ)
+	@$(if $(Q),echo "  AR      $@")
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/vlayer: $(TUI_SRC:%.c=$(BUILD)/%.o) $(LIB)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(VL_CFLAGS) $^ -o $@ $(LDFLAGS) $(CURSES_LIBS) $(VL_LIBS)
+
+$(BUILD)/vlayer-headless: $(HL_SRC:%.c=$(BUILD)/%.o) $(LIB)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(VL_CFLAGS) $^ -o $@ $(LDFLAGS) $(VL_LIBS)
+
+$(BUILD)/tests/%: tests/%.c $(LIB)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  TEST    $@")
+	$(Q)$(CC) $(VL_CFLAGS) -Itests $< $(LIB) -o $@ $(LDFLAGS) $(CMOCKA_LIBS) $(VL_LIBS) -ldl
+
+$(BUILD)/bench/%: tests/bench/%.c $(LIB)
+	@mkdir -p $(dir $@)
+	$(Q)$(CC) $(VL_CFLAGS) $< $(LIB) -o $@ $(LDFLAGS) $(VL_LIBS)
+
+run: all
+	$(BUILD)/vlayer presets/default.ini
+
+# The golden-hash test is also built at -O0: the hash must not depend on it.
+test: deps
+	$(Q)sh .ci/install-deps tmux python3
+	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(TEST_BIN)
+	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 $(BUILD)/O0/tests/test_determinism
+	$(Q)BUILD=$(BUILD) sh tests/run.sh
+
+check: test
+
+sanitize: deps
+	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" \
+	  CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
+	  LDFLAGS="-fsanitize=address,undefined" \
+	  $(BUILD)/san/libvlayer.a $(TEST_SRC:tests/%.c=$(BUILD)/san/tests/%)
+	$(Q)BUILD=$(BUILD)/san VL_SANITIZE=1 sh tests/run.sh
+
+bench: all $(BENCH_BIN)
+	$(Q)sh .ci/install-deps lammps python3
+	$(Q)BUILD=$(BUILD) sh tests/bench/run.sh
+
+install: all
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include \
+	  $(DESTDIR)$(PREFIX)/share/vlayer/presets
+	$(if $(FRONTS),install -m 755 $(FRONTS) $(DESTDIR)$(PREFIX)/bin)
+	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib
+	install -m 644 core/vlayer.h $(DESTDIR)$(PREFIX)/include
+	install -m 644 presets/*.ini $(DESTDIR)$(PREFIX)/share/vlayer/presets
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

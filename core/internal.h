@@ -1,0 +1,143 @@
+/* internal.h -- the world's memory layout, shared by the core's modules and
+ * the tests. Not part of the public interface: fronts include vlayer.h only. */
+#ifndef VL_INTERNAL_H
+#define VL_INTERNAL_H
+
+#include "vlayer.h"
+
+#include <stdbool.h>
+
+#define VL_MAX_PARTICLES 50000000LL
+#define VL_MAX_THREADS 64
+#define VL_MAX_GR_BINS 100000
+#define VL_MIN_CELLS 3             /* cells per side the periodic stencil needs */
+#define VL_AUTO_SKIN_OVER_RMIN 0.2 /* automatic neighbour skin, in units of r_min */
+#define VL_HASH_SEED 0xcbf29ce484222325ull
+#define VL_WORLD_MAGIC 0x766c6179657231ull /* "vlayer1" */
+#define VL_PLACEMENT_TRIES_PER_SPHERE 20000
+#define VL_PLATE_BOTTOM 0
+#define VL_PLATE_TOP 1
+
+double vl_sphere_volume(double r);
+double vl_scene_skin(const vl_scene *s);
+uint64_t vl_hash_bytes(uint64_t h, const void *p, size_t n);
+
+/* Contact constants of a pair type, in the form the kernels use. */
+typedef struct vl_law {
+    double k_n;      /* [N/m] */
+    double gamma_n;  /* [kg/s] */
+    double k_t;      /* [N/m] */
+    double gamma_t;  /* [kg/s] */
+    double mu;       /* [1] */
+    double delta_max;/* health limit on the overlap [m] */
+} vl_law;
+
+/* Per-particle arrays, in storage order (reordered by cell at rebuilds). */
+typedef struct vl_arrays {
+    double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz; /* state */
+    double *fx, *fy, *fz, *tx, *ty, *tz;             /* force [N], torque [N m] */
+    double *px, *py, *pz, *pwx, *pwy, *pwz;          /* predicted velocities (PREDICT only) */
+    double *radius, *mass, *inv_mass, *inv_inertia;  /* [m], [kg], [1/kg], [1/(kg m^2)] */
+    double *x0, *y0, *z0;                            /* positions at the last rebuild [m] */
+    double *plate_xi;                                /* history: 2 plates x 3 [m] per particle */
+    uint32_t *id;
+    uint8_t *species;
+    int32_t *image_x, *image_y;
+    /* neighbour list: half list, row i holds partners j > i, ascending */
+    uint32_t *pair_first;   /* [n + 1] */
+    uint32_t *pair_j;       /* [pair_cap] */
+    int8_t *pair_sx, *pair_sy; /* periodic shift of j, in box lengths */
+    double *pair_xi;        /* history: 3 per pair [m] */
+    /* previous list, kept for moving the contact history across a rebuild */
+    uint32_t *old_first, *old_j;
+    double *old_xi;
+    /* cells and reordering scratch */
+    uint32_t *cell_start;   /* [ncells + 1] */
+    uint32_t *cell_of;      /* [n] */
+    uint32_t *order;        /* [n] new slot -> old slot */
+    uint32_t *slot_of_old;  /* [n] old slot -> new slot */
+    double *scratch;        /* [n] doubles for permuting */
+    /* observables' workspace (see observe.c) */
+    unsigned char *obs;
+} vl_arrays;
+
+struct vl_world {
+    uint64_t magic;
+    size_t bytes;               /* size of the whole block */
+    vl_scene scene;
+    uint64_t scene_hash;
+
+    /* derived constants */
+    size_t n;
+    int n_species;
+    double dt;                  /* [s] */
+    double lx, ly, gap;         /* [m] */
+    double gravity;             /* [m/s^2] */
+    double species_radius[VL_MAX_SPECIES];
+    double species_mass[VL_MAX_SPECIES];
+    vl_law law[VL_MAX_SPECIES][VL_MAX_SPECIES];
+    vl_law wall[VL_MAX_SPECIES];
+    double skin;                /* [m] */
+    double step_limit;          /* health: largest move in one step [m] */
+    int ncx, ncy;               /* cells along x and y */
+    double cell_wx, cell_wy;    /* cell widths [m] */
+    size_t pair_cap;
+    int kernel;                 /* index of the force kernel chosen at init */
+
+    /* drive: phase = phase0 + omega (step - step0) dt keeps t = n dt exact
+     * and the plate continuous when the frequency changes */
+    double param[VL_PARAM_COUNT];
+    double omega;               /* [rad/s] */
+    double amplitude;           /* [m] */
+    double phase0;              /* [rad] */
+    uint64_t phase_step0;
+
+    /* state */
+    uint64_t step;
+    uint64_t rng[4];
+    size_t n_pairs;
+    bool need_rebuild;
+    bool stopped;
+    vl_status status;
+    vl_counters counters;
+    /* contact sums the kernels add when `accumulate` is set for the step
+     * (a sample step of the pressure, or every step of the energy balance) */
+    bool accumulate;
+    double virial[VL_MAX_SPECIES][VL_MAX_SPECIES]; /* sum (x F_x + y F_y) per pair type [J] */
+    double work_pairs_J;        /* running: int F . v_rel dt over sphere contacts [J] */
+    double work_plate_rel_J;    /* running: int F . (v_c - v_plate) dt at plate contacts [J] */
+    double work_drive_J;        /* running: int F . v_plate dt, work done by the plates [J] */
+    double work_drag_J;         /* running: int F_drag . v dt [J] */
+    double elastic_J;           /* elastic energy stored in contacts now [J] */
+    uint32_t drag_id_base;      /* tagged spheres: species 0, id - base < drag_count */
+    double obs_scalars[64];     /* observables' accumulated scalars (observe.c) */
+
+    /* pointers into the block: rebuilt by vl__layout, never snapshotted */
+    vl_arrays a;
+};
+
+/* Lays the pointers out from w->scene; returns the bytes used. With w NULL
+ * only counts. */
+size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base);
+
+void vl__rebuild(vl_world *w);        /* neighbour.c: wrap, reorder, list, move history */
+vl_code vl__forces(vl_world *w);      /* forces.c: all forces at the current positions */
+void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
+
+/* The health checks record the first failure. */
+void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
+              double value, double limit);
+
+/* Observables (observe.c). */
+size_t vl__obs_size(const vl_scene *s);
+void vl__obs_init(vl_world *w);
+void vl__obs_sample(vl_world *w);     /* called after a step when a sample is due */
+uint64_t vl__obs_hash(const vl_world *w, uint64_t h);
+
+/* xoshiro256** seeded by splitmix64: small, fast, state is 4 words we hash. */
+void vl__rng_seed(uint64_t s[4], uint64_t seed);
+uint64_t vl__rng_next(uint64_t s[4]);
+double vl__rng_uniform(uint64_t s[4]);  /* [0, 1) */
+double vl__rng_normal(uint64_t s[4]);   /* N(0, 1) */
+
+#endif

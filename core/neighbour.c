@@ -1,0 +1,173 @@
+/* neighbour.c -- horizontal cell list, reordering by cell, and the half
+ * neighbour list with its periodic shifts and contact history.
+ *
+ * Rebuilt when some sphere has moved more than half the skin since the last
+ * rebuild. At a rebuild the positions are wrapped into the box, the spheres
+ * are sorted by cell (stable, so deterministic) for memory locality, and the
+ * tangential-spring history is carried from the old list to the new one. */
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+static void wrap(vl_world *w)
+{
+    vl_arrays *a = &w->a;
+    for (size_t i = 0; i < w->n; i++) {
+        double fx = floor(a->x[i] / w->lx), fy = floor(a->y[i] / w->ly);
+        if (fx != 0.0) { a->x[i] -= fx * w->lx; a->image_x[i] += (int32_t)fx; }
+        if (fy != 0.0) { a->y[i] -= fy * w->ly; a->image_y[i] += (int32_t)fy; }
+        /* floor can leave x == lx after rounding */
+        if (a->x[i] >= w->lx) { a->x[i] -= w->lx; a->image_x[i]++; }
+        if (a->y[i] >= w->ly) { a->y[i] -= w->ly; a->image_y[i]++; }
+    }
+}
+
+static inline uint32_t cell_index(const vl_world *w, double x, double y)
+{
+    int cx = (int)(x / w->cell_wx), cy = (int)(y / w->cell_wy);
+    if (cx >= w->ncx) cx = w->ncx - 1;
+    if (cy >= w->ncy) cy = w->ncy - 1;
+    if (cx < 0) cx = 0;
+    if (cy < 0) cy = 0;
+    return (uint32_t)cy * (uint32_t)w->ncx + (uint32_t)cx;
+}
+
+#define PERMUTE(arr, type, count_per)                                               \
+    do {                                                                            \
+        if (arr) {                                                                  \
+            type *tmp_ = (type *)(void *)a->scratch;                                \
+            for (size_t i_ = 0; i_ < n; i_++)                                       \
+                for (size_t c_ = 0; c_ < (count_per); c_++)                         \
+                    tmp_[i_ * (count_per) + c_] = (arr)[order[i_] * (count_per) + c_]; \
+            memcpy((arr), tmp_, n * (count_per) * sizeof(type));                    \
+        }                                                                           \
+    } while (0)
+
+/* Counting sort by cell; order[new] = old. */
+static void sort_by_cell(vl_world *w)
+{
+    vl_arrays *a = &w->a;
+    const size_t n = w->n, ncell = (size_t)w->ncx * (size_t)w->ncy;
+    uint32_t *start = a->cell_start, *order = a->order;
+    memset(start, 0, (ncell + 1) * sizeof(uint32_t));
+    for (size_t i = 0; i < n; i++) {
+        a->cell_of[i] = cell_index(w, a->x[i], a->y[i]);
+        start[a->cell_of[i] + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++) start[c + 1] += start[c];
+    /* stable placement: start[c] runs as the fill pointer of cell c, then is
+     * shifted back so that start[c] .. start[c + 1] is cell c */
+    for (size_t i = 0; i < n; i++) order[start[a->cell_of[i]]++] = (uint32_t)i;
+    for (size_t c = ncell; c > 0; c--) start[c] = start[c - 1];
+    start[0] = 0;
+    for (size_t i = 0; i < n; i++) a->slot_of_old[order[i]] = (uint32_t)i;
+    PERMUTE(a->x, double, 1); PERMUTE(a->y, double, 1); PERMUTE(a->z, double, 1);
+    PERMUTE(a->vx, double, 1); PERMUTE(a->vy, double, 1); PERMUTE(a->vz, double, 1);
+    PERMUTE(a->wx, double, 1); PERMUTE(a->wy, double, 1); PERMUTE(a->wz, double, 1);
+    PERMUTE(a->fx, double, 1); PERMUTE(a->fy, double, 1); PERMUTE(a->fz, double, 1);
+    PERMUTE(a->tx, double, 1); PERMUTE(a->ty, double, 1); PERMUTE(a->tz, double, 1);
+    PERMUTE(a->px, double, 1); PERMUTE(a->py, double, 1); PERMUTE(a->pz, double, 1);
+    PERMUTE(a->pwx, double, 1); PERMUTE(a->pwy, double, 1); PERMUTE(a->pwz, double, 1);
+    PERMUTE(a->radius, double, 1); PERMUTE(a->mass, double, 1);
+    PERMUTE(a->inv_mass, double, 1); PERMUTE(a->inv_inertia, double, 1);
+    PERMUTE(a->plate_xi, double, 6);
+    PERMUTE(a->id, uint32_t, 1); PERMUTE(a->species, uint8_t, 1);
+    PERMUTE(a->image_x, int32_t, 1); PERMUTE(a->image_y, int32_t, 1);
+    for (size_t i = 0; i < n; i++) a->cell_of[i] = cell_index(w, a->x[i], a->y[i]);
+}
+
+/* History of old pair (old slots lo < hi), or NULL. Rows are ascending. */
+static const double *old_history(const vl_arrays *a, uint32_t lo, uint32_t hi)
+{
+    uint32_t b = a->old_first[lo], e = a->old_first[lo + 1];
+    while (b < e) {
+        uint32_t m = b + (e - b) / 2;
+        if (a->old_j[m] < hi) b = m + 1;
+        else e = m;
+    }
+    if (b < a->old_first[lo + 1] && a->old_j[b] == hi) return &a->old_xi[3 * (size_t)b];
+    return NULL;
+}
+
+void vl__rebuild(vl_world *w)
+{
+    vl_arrays *a = &w->a;
+    const size_t n = w->n;
+    const bool history = a->pair_xi != NULL;
+    if (history) { /* keep the old list, in the old slot numbering */
+        memcpy(a->old_first, a->pair_first, (n + 1) * sizeof(uint32_t));
+        memcpy(a->old_j, a->pair_j, w->n_pairs * sizeof(uint32_t));
+        memcpy(a->old_xi, a->pair_xi, 3 * w->n_pairs * sizeof(double));
+    }
+    wrap(w);
+    sort_by_cell(w);
+    const uint32_t *start = a->cell_start;
+    const int ncx = w->ncx, ncy = w->ncy;
+    const double lx = w->lx, ly = w->ly, skin = w->skin;
+    size_t np = 0;
+    bool full = false;
+    for (size_t i = 0; i < n && !full; i++) {
+        a->pair_first[i] = (uint32_t)np;
+        size_t row = np;
+        int cx = (int)(a->cell_of[i] % (uint32_t)ncx), cy = (int)(a->cell_of[i] / (uint32_t)ncx);
+        const double xi = a->x[i], yi = a->y[i], zi = a->z[i], ri = a->radius[i];
+        for (int dy = -1; dy <= 1 && !full; dy++) {
+            int qy = (cy + dy + ncy) % ncy;
+            for (int dx = -1; dx <= 1 && !full; dx++) {
+                int qx = (cx + dx + ncx) % ncx;
+                uint32_t c = (uint32_t)qy * (uint32_t)ncx + (uint32_t)qx;
+                uint32_t jb = start[c] > i + 1 ? start[c] : (uint32_t)(i + 1);
+                for (uint32_t j = jb; j < start[c + 1]; j++) {
+                    double ddx = a->x[j] - xi, ddy = a->y[j] - yi, ddz = a->z[j] - zi;
+                    int8_t sx = 0, sy = 0;
+                    if (ddx > 0.5 * lx) sx = -1;
+                    else if (ddx < -0.5 * lx) sx = 1;
+                    if (ddy > 0.5 * ly) sy = -1;
+                    else if (ddy < -0.5 * ly) sy = 1;
+                    ddx += sx * lx;
+                    ddy += sy * ly;
+                    double rc = ri + a->radius[j] + skin;
+                    if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
+                    if (np == w->pair_cap) {
+                        vl__fail(w, VL_ERR_OVERFLOW, i, j, "pair table", (double)np,
+                                 (double)w->pair_cap);
+                        full = true;
+                        break;
+                    }
+                    /* insertion into the ascending row */
+                    size_t k = np++;
+                    while (k > row && a->pair_j[k - 1] > j) {
+                        a->pair_j[k] = a->pair_j[k - 1];
+                        a->pair_sx[k] = a->pair_sx[k - 1];
+                        a->pair_sy[k] = a->pair_sy[k - 1];
+                        k--;
+                    }
+                    a->pair_j[k] = j;
+                    a->pair_sx[k] = sx;
+                    a->pair_sy[k] = sy;
+                }
+            }
+        }
+    }
+    if (full) np = 0;
+    for (size_t i = full ? 0 : n; i <= n; i++) a->pair_first[i] = (uint32_t)np;
+    w->n_pairs = np;
+    if (history) {
+        for (size_t i = 0; i < n; i++)
+            for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+                uint32_t oi = a->order[i], oj = a->order[a->pair_j[p]];
+                const double *h = oi < oj ? old_history(a, oi, oj) : old_history(a, oj, oi);
+                /* the spring is stored oriented from the lower slot to the higher */
+                double sgn = oi < oj ? 1.0 : -1.0;
+                double *x = &a->pair_xi[3 * (size_t)p];
+                if (h) { x[0] = sgn * h[0]; x[1] = sgn * h[1]; x[2] = sgn * h[2]; }
+                else { x[0] = x[1] = x[2] = 0.0; }
+            }
+    }
+    memcpy(a->x0, a->x, n * sizeof(double));
+    memcpy(a->y0, a->y, n * sizeof(double));
+    memcpy(a->z0, a->z, n * sizeof(double));
+    w->need_rebuild = false;
+    w->counters.rebuilds++;
+}

@@ -1,0 +1,330 @@
+/* scene.c -- scene defaults, validation and the contact laws derived from it. */
+#include "vlayer.h"
+#include "internal.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+/* The paper's common parameters (Fig. 2 caption). */
+#define PAPER_RADIUS_LARGE_M 4.0e-3
+#define PAPER_SIZE_RATIO 3.33
+#define PAPER_GAP_OVER_RL 2.3
+#define STEEL_DENSITY_KG_M3 7800.0
+#define PAPER_FREQUENCY_HZ 30.0
+#define PAPER_GAMMA 3.5
+#define STANDARD_GRAVITY_M_S2 9.81
+#define PAPER_RESTITUTION 0.9
+#define DEFAULT_CONTACT_TIME_S 5.0e-5
+#define DEFAULT_STEPS_PER_CONTACT 50.0
+#define DEFAULT_FRICTION 0.2
+#define DEFAULT_BOX_M 0.080
+
+vl_scene vl_scene_default(void)
+{
+    vl_scene s;
+    memset(&s, 0, sizeof s);
+    s.lx_m = DEFAULT_BOX_M;
+    s.ly_m = DEFAULT_BOX_M;
+    s.gap_m = PAPER_GAP_OVER_RL * PAPER_RADIUS_LARGE_M;
+    s.frequency_Hz = PAPER_FREQUENCY_HZ;
+    s.gamma = PAPER_GAMMA;
+    s.gravity_m_s2 = STANDARD_GRAVITY_M_S2;
+    s.n_species = 2;
+    s.species[0] = (vl_species){ PAPER_RADIUS_LARGE_M, STEEL_DENSITY_KG_M3, -1, 0.132 };
+    s.species[1] = (vl_species){ PAPER_RADIUS_LARGE_M / PAPER_SIZE_RATIO, STEEL_DENSITY_KG_M3,
+                                 -1, 0.080 };
+    s.restitution = PAPER_RESTITUTION;
+    s.restitution_wall = PAPER_RESTITUTION;
+    s.contact_time_s = DEFAULT_CONTACT_TIME_S;
+    s.stiffness_N_m = 0.0;
+    s.friction = DEFAULT_FRICTION;
+    s.friction_wall = DEFAULT_FRICTION;
+    s.tangential = VL_TANGENTIAL_COULOMB;
+    s.tangential_stiffness = 2.0 / 7.0; /* the ratio that makes normal and
+                                            tangential periods match */
+    s.tangential_damping = 0.5;
+    s.seed = 1;
+    s.dt_s = 0.0;
+    s.steps_per_contact = DEFAULT_STEPS_PER_CONTACT;
+    s.duration_s = 0.0;
+    s.cycles = 100.0;
+    s.warmup_s = 0.0;
+    s.integrator = VL_INTEGRATOR_VERLET;
+    s.initial_speed_m_s = 0.0;
+    s.skin_m = 0.0;
+    s.max_overlap_fraction = 0.10;
+    s.threads = 1;
+    s.measure.gr = VL_GR_NONE;
+    s.measure.gr_bin_m = 0.1e-3;
+    s.measure.gr_rmax_m = 20e-3;
+    s.measure.vdist_bins = 61;
+    s.measure.vdist_range = 5.0;
+    s.measure.msd_points = 1000;
+    s.measure.sample_every = 100;
+    return s;
+}
+
+const char *vl_code_name(vl_code code)
+{
+    switch (code) {
+    case VL_OK: return "ok";
+    case VL_ERR_INPUT: return "bad input";
+    case VL_ERR_PLACEMENT: return "placement failed";
+    case VL_ERR_MEMORY: return "memory block too small";
+    case VL_ERR_NUMERIC: return "numerical failure";
+    case VL_ERR_ESCAPE: return "particle escaped";
+    case VL_ERR_OVERFLOW: return "table overflow";
+    case VL_ERR_SNAPSHOT: return "snapshot mismatch";
+    }
+    return "unknown";
+}
+
+static vl_code fail(char *msg, size_t len, const char *fmt, ...)
+{
+    if (msg && len) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(msg, len, fmt, ap);
+        va_end(ap);
+    }
+    return VL_ERR_INPUT;
+}
+
+/* A field must be finite and in [lo, hi] (open where flagged). */
+#define RANGE(field, value, lo, hi, lo_open, unit)                                          \
+    do {                                                                                    \
+        double v_ = (value);                                                                \
+        if (!isfinite(v_) || (lo_open ? v_ <= (lo) : v_ < (lo)) || v_ > (hi))               \
+            return fail(msg, len, "%s = %g %s is out of range: allowed %s%g, %g]", field,   \
+                        v_, unit, lo_open ? "(" : "[", (double)(lo), (double)(hi));         \
+    } while (0)
+
+double vl_sphere_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
+
+int64_t vl_scene_count(const vl_scene *s, int k)
+{
+    const vl_species *sp = &s->species[k];
+    if (sp->count >= 0) return sp->count;
+    double v = s->lx_m * s->ly_m * s->gap_m;
+    return (int64_t)llround(sp->volume_fraction * v / vl_sphere_volume(sp->radius_m));
+}
+
+double vl_scene_dt(const vl_scene *s)
+{
+    if (s->dt_s > 0.0) return s->dt_s;
+    double tc = s->contact_time_s;
+    if (s->stiffness_N_m > 0.0) { /* the shortest contact sets dt */
+        tc = INFINITY;
+        for (int a = 0; a < s->n_species; a++)
+            for (int b = -1; b < s->n_species; b++) {
+                vl_contact_law law = vl_scene_contact_law(s, a, b);
+                if (law.t_c_s < tc) tc = law.t_c_s;
+            }
+    }
+    return tc / s->steps_per_contact;
+}
+
+vl_contact_law vl_scene_contact_law(const vl_scene *s, int a, int b)
+{
+    vl_contact_law law;
+    double ma = s->species[a].density_kg_m3 * vl_sphere_volume(s->species[a].radius_m);
+    double e = b < 0 ? s->restitution_wall : s->restitution;
+    if (b < 0) {
+        law.m_eff_kg = ma;
+    } else {
+        double mb = s->species[b].density_kg_m3 * vl_sphere_volume(s->species[b].radius_m);
+        law.m_eff_kg = ma * mb / (ma + mb);
+    }
+    double ln_e = log(e);
+    if (s->stiffness_N_m > 0.0) {
+        /* one k_n; damping from e: beta = c w0 / sqrt(1 + c^2), c = -ln e / pi */
+        double c = -ln_e / M_PI;
+        double w0 = sqrt(s->stiffness_N_m / law.m_eff_kg);
+        double beta = c * w0 / sqrt(1.0 + c * c);
+        law.k_n_N_m = s->stiffness_N_m;
+        law.gamma_n_kg_s = 2.0 * law.m_eff_kg * beta;
+        law.t_c_s = M_PI / sqrt(w0 * w0 - beta * beta);
+    } else {
+        double tc = s->contact_time_s;
+        law.k_n_N_m = law.m_eff_kg * (M_PI * M_PI + ln_e * ln_e) / (tc * tc);
+        law.gamma_n_kg_s = -2.0 * law.m_eff_kg * ln_e / tc;
+        law.t_c_s = tc;
+    }
+    law.e = e;
+    law.k_t_N_m = s->tangential_stiffness * law.k_n_N_m;
+    law.gamma_t_kg_s = s->tangential_damping * law.gamma_n_kg_s;
+    law.mu = b < 0 ? s->friction_wall : s->friction;
+    return law;
+}
+
+double vl_scene_skin(const vl_scene *s)
+{
+    if (s->skin_m > 0.0) return s->skin_m;
+    double rmin = INFINITY;
+    for (int k = 0; k < s->n_species; k++)
+        if (s->species[k].radius_m < rmin) rmin = s->species[k].radius_m;
+    return VL_AUTO_SKIN_OVER_RMIN * rmin;
+}
+
+vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
+{
+    if (msg && len) msg[0] = '\0';
+    const double big = 1e3; /* no lab scene is a kilometre wide */
+    RANGE("box.lx", s->lx_m, 0.0, big, 1, "m");
+    RANGE("box.ly", s->ly_m, 0.0, big, 1, "m");
+    RANGE("box.gap", s->gap_m, 0.0, big, 1, "m");
+    RANGE("drive.frequency", s->frequency_Hz, 0.0, 1e6, 0, "Hz");
+    RANGE("drive.gamma", s->gamma, 0.0, 1e3, 0, "");
+    RANGE("drive.gravity", s->gravity_m_s2, 0.0, 1e4, 0, "m/s^2");
+    if (s->gamma > 0.0 && s->frequency_Hz <= 0.0)
+        return fail(msg, len, "drive.frequency = %g Hz must be > 0 when drive.gamma = %g > 0",
+                    s->frequency_Hz, s->gamma);
+    if (s->n_species < 1 || s->n_species > VL_MAX_SPECIES)
+        return fail(msg, len, "n_species = %d is out of range: allowed [1, %d]", s->n_species,
+                    VL_MAX_SPECIES);
+    static const char *names[VL_MAX_SPECIES] = { "large", "small", "species2", "species3" };
+    double rmax = 0.0, rmin = INFINITY;
+    int64_t ntot = 0;
+    for (int k = 0; k < s->n_species; k++) {
+        const vl_species *sp = &s->species[k];
+        char f[48];
+        snprintf(f, sizeof f, "%s.radius", names[k]);
+        RANGE(f, sp->radius_m, 0.0, big, 1, "m");
+        snprintf(f, sizeof f, "%s.density", names[k]);
+        RANGE(f, sp->density_kg_m3, 0.0, 1e6, 1, "kg/m^3");
+        if (sp->count < 0) {
+            snprintf(f, sizeof f, "%s.volume_fraction", names[k]);
+            RANGE(f, sp->volume_fraction, 0.0, 0.74, 0, "");
+        } else if (sp->count > VL_MAX_PARTICLES) {
+            return fail(msg, len, "%s.count = %lld is out of range: allowed [0, %lld]", names[k],
+                        (long long)sp->count, (long long)VL_MAX_PARTICLES);
+        }
+        if (2.0 * sp->radius_m >= s->gap_m)
+            return fail(msg, len,
+                        "box.gap = %g m is smaller than a %s diameter (%g m): allowed gap > %g m",
+                        s->gap_m, names[k], 2.0 * sp->radius_m, 2.0 * sp->radius_m);
+        if (sp->radius_m > rmax) rmax = sp->radius_m;
+        if (sp->radius_m < rmin) rmin = sp->radius_m;
+        int64_t n = vl_scene_count(s, k);
+        if (n > VL_MAX_PARTICLES)
+            return fail(msg, len, "%s: %lld spheres is too many: allowed at most %lld", names[k],
+                        (long long)n, (long long)VL_MAX_PARTICLES);
+        ntot += n;
+    }
+    if (ntot < 1) return fail(msg, len, "the scene has no spheres: give a count or volume_fraction");
+    if (ntot > VL_MAX_PARTICLES)
+        return fail(msg, len, "%lld spheres in all is too many: allowed at most %lld",
+                    (long long)ntot, (long long)VL_MAX_PARTICLES);
+    RANGE("contact.restitution", s->restitution, 0.0, 1.0, 1, "");
+    RANGE("contact.restitution_wall", s->restitution_wall, 0.0, 1.0, 1, "");
+    if (s->stiffness_N_m == 0.0)
+        RANGE("contact.contact_time", s->contact_time_s, 0.0, 1.0, 1, "s");
+    else
+        RANGE("contact.stiffness", s->stiffness_N_m, 0.0, 1e15, 1, "N/m");
+    RANGE("contact.friction", s->friction, 0.0, 10.0, 0, "");
+    RANGE("contact.friction_wall", s->friction_wall, 0.0, 10.0, 0, "");
+    if (s->tangential != VL_TANGENTIAL_COULOMB && s->tangential != VL_TANGENTIAL_HISTORY)
+        return fail(msg, len, "contact.tangential = %d: allowed coulomb or history",
+                    (int)s->tangential);
+    RANGE("contact.tangential_stiffness", s->tangential_stiffness, 0.0, 10.0, 0, "");
+    RANGE("contact.tangential_damping", s->tangential_damping, 0.0, 100.0, 0, "");
+    if (s->dt_s != 0.0) RANGE("run.dt", s->dt_s, 0.0, 1.0, 1, "s");
+    else RANGE("run.steps_per_contact", s->steps_per_contact, 1.0, 1e6, 0, "");
+    RANGE("run.duration", s->duration_s, 0.0, 1e9, 0, "s");
+    RANGE("run.cycles", s->cycles, 0.0, 1e12, 0, "");
+    RANGE("run.warmup", s->warmup_s, 0.0, 1e9, 0, "s");
+    RANGE("run.initial_speed", s->initial_speed_m_s, 0.0, 1e3, 0, "m/s");
+    if (s->integrator != VL_INTEGRATOR_VERLET && s->integrator != VL_INTEGRATOR_VERLET_PREDICT)
+        return fail(msg, len, "run.integrator = %d: allowed verlet or verlet-predict",
+                    (int)s->integrator);
+    RANGE("numerics.skin", s->skin_m, 0.0, rmax * 4.0, 0, "m");
+    RANGE("numerics.max_overlap_fraction", s->max_overlap_fraction, 0.0, 1.0, 1, "");
+    if (s->threads < 1 || s->threads > VL_MAX_THREADS)
+        return fail(msg, len, "run.threads = %d is out of range: allowed [1, %d]", s->threads,
+                    VL_MAX_THREADS);
+    /* the 3x3 cell stencil must not see a neighbour twice through the periodic box */
+    double cell = 2.0 * rmax + vl_scene_skin(s);
+    double need = VL_MIN_CELLS * cell;
+    if (s->lx_m < need)
+        return fail(msg, len, "box.lx = %g m is too small for spheres of radius %g m: allowed >= %g m",
+                    s->lx_m, rmax, need);
+    if (s->ly_m < need)
+        return fail(msg, len, "box.ly = %g m is too small for spheres of radius %g m: allowed >= %g m",
+                    s->ly_m, rmax, need);
+    const vl_measure *m = &s->measure;
+    if (m->gr < VL_GR_NONE || m->gr > VL_GR_ALL)
+        return fail(msg, len, "measure.gr = %d: allowed none, LL, LL+Ls, all", (int)m->gr);
+    RANGE("measure.gr_bin", m->gr_bin_m, 0.0, big, 1, "m");
+    RANGE("measure.gr_rmax", m->gr_rmax_m, m->gr_bin_m, 0.5 * fmin(s->lx_m, s->ly_m), 0, "m");
+    if (m->gr != VL_GR_NONE && m->gr_rmax_m / m->gr_bin_m > VL_MAX_GR_BINS)
+        return fail(msg, len, "measure.gr_rmax / measure.gr_bin = %g bins: allowed at most %d",
+                    m->gr_rmax_m / m->gr_bin_m, VL_MAX_GR_BINS);
+    if (m->vdist_bins < 2 || m->vdist_bins > VL_MAX_GR_BINS)
+        return fail(msg, len, "measure.vdist_bins = %d is out of range: allowed [2, %d]",
+                    m->vdist_bins, VL_MAX_GR_BINS);
+    RANGE("measure.vdist_range", m->vdist_range, 0.0, 100.0, 1, "");
+    if (m->msd_points < 2 || m->msd_points > 10000000)
+        return fail(msg, len, "measure.msd_points = %d is out of range: allowed [2, 10000000]",
+                    m->msd_points);
+    if (m->sample_every < 1)
+        return fail(msg, len, "measure.sample_every = %lld is out of range: allowed >= 1",
+                    (long long)m->sample_every);
+    RANGE("measure.drag_force", m->drag_force_N, -1e6, 1e6, 0, "N");
+    if (m->drag_count < 0 || m->drag_count > vl_scene_count(s, 0))
+        return fail(msg, len, "measure.drag_count = %lld is out of range: allowed [0, %lld] (large spheres)",
+                    (long long)m->drag_count, (long long)vl_scene_count(s, 0));
+    if (m->depletion_fit && (m->gr == VL_GR_NONE || !m->pressure))
+        return fail(msg, len, "measure.depletion_fit = yes needs measure.gr and measure.pressure");
+    if (s->n_species < 2 && (m->depletion_fit || m->gr > VL_GR_LL))
+        return fail(msg, len, "measure: the depletion fit and L-s G(r) need two species");
+    (void)rmin;
+    return VL_OK;
+}
+
+/* FNV-1a over the scene's physics fields (never over padding). */
+uint64_t vl_hash_bytes(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t i = 0; i < n; i++) {
+        h ^= c[i];
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+#define HF(h, field) h = vl_hash_bytes(h, &(field), sizeof(field))
+
+uint64_t vl_scene_hash(const vl_scene *s)
+{
+    uint64_t h = VL_HASH_SEED;
+    HF(h, s->lx_m); HF(h, s->ly_m); HF(h, s->gap_m);
+    HF(h, s->frequency_Hz); HF(h, s->gamma); HF(h, s->gravity_m_s2);
+    HF(h, s->n_species);
+    for (int k = 0; k < s->n_species; k++) {
+        int64_t n = vl_scene_count(s, k);
+        HF(h, s->species[k].radius_m); HF(h, s->species[k].density_kg_m3); HF(h, n);
+    }
+    HF(h, s->restitution); HF(h, s->restitution_wall); HF(h, s->contact_time_s);
+    HF(h, s->stiffness_N_m); HF(h, s->friction); HF(h, s->friction_wall);
+    int t = (int)s->tangential;
+    HF(h, t);
+    HF(h, s->tangential_stiffness); HF(h, s->tangential_damping);
+    HF(h, s->seed);
+    double dt = vl_scene_dt(s);
+    HF(h, dt);
+    HF(h, s->warmup_s);
+    int integ = (int)s->integrator;
+    HF(h, integ);
+    HF(h, s->initial_speed_m_s);
+    double skin = vl_scene_skin(s);
+    HF(h, skin);
+    HF(h, s->max_overlap_fraction);
+    const vl_measure *m = &s->measure;
+    int gr = (int)m->gr;
+    HF(h, gr); HF(h, m->gr_bin_m); HF(h, m->gr_rmax_m); HF(h, m->temperatures);
+    HF(h, m->vdist); HF(h, m->vdist_bins); HF(h, m->vdist_range); HF(h, m->pressure);
+    HF(h, m->depletion_fit); HF(h, m->msd); HF(h, m->msd_points); HF(h, m->segregation);
+    HF(h, m->energy); HF(h, m->sample_every); HF(h, m->drag_force_N); HF(h, m->drag_count);
+    return h;
+}

@@ -1,0 +1,290 @@
+/* vlayer.h -- the whole public interface of the vlayer core.
+ *
+ * A vertically vibrated layer of large and small spheres between two plates
+ * (Melby, Prevost, Egolf, Urbach, "The depletion force in a bi-disperse
+ * granular layer").  SI units everywhere (m, kg, s, N, J); k_B = 1, so
+ * temperatures are energies in J.
+ *
+ * Use:
+ *     vl_scene s = vl_scene_default();          // then change fields
+ *     char msg[VL_MSG_LEN];
+ *     if (vl_scene_check(&s, msg, sizeof msg) != VL_OK) ...;
+ *     size_t bytes = vl_world_size(&s);
+ *     void *mem = aligned_alloc(64, bytes);      // caller owns the memory
+ *     vl_world *w = vl_world_init(mem, bytes, &s, &st);
+ *     vl_world_step(w, 1000);                   // fixed dt, no allocation
+ *     ... pull results: vl_world_particles(), vl_world_hash(), vl_obs_*() ...
+ *
+ * The core does no I/O, knows no terminals or files, and never allocates
+ * after vl_world_init().
+ */
+#ifndef VLAYER_H
+#define VLAYER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define VL_VERSION "0.1.0"
+/* Bumped whenever the world memory layout or the snapshot format changes. */
+#define VL_LAYOUT_VERSION 1u
+
+#define VL_MAX_SPECIES 4   /* presets use two: 0 = large, 1 = small */
+#define VL_MSG_LEN 256
+
+/* ------------------------------------------------------------------ status */
+
+typedef enum vl_code {
+    VL_OK = 0,
+    VL_ERR_INPUT,      /* a scene field or argument is out of range */
+    VL_ERR_PLACEMENT,  /* the requested counts cannot be placed without overlap */
+    VL_ERR_MEMORY,     /* the caller's block is too small or misaligned */
+    VL_ERR_NUMERIC,    /* NaN/Inf, or an overlap beyond the health limit */
+    VL_ERR_ESCAPE,     /* a particle centre left the space between the plates */
+    VL_ERR_OVERFLOW,   /* a fixed-capacity table (neighbour pairs) is full */
+    VL_ERR_SNAPSHOT    /* a snapshot of another version, layout or scene */
+} vl_code;
+
+/* What stopped a step: filled by the core, turned into words by the fronts. */
+typedef struct vl_status {
+    vl_code code;
+    uint64_t step;            /* step count at which it was detected */
+    int64_t particle;         /* particle id, -1 if none */
+    int64_t other;            /* second particle id (pair), -1 if none */
+    char quantity[32];        /* e.g. "overlap", "z", "vx", "pair table" */
+    double value;             /* offending value (SI) */
+    double limit;             /* the limit it broke (SI) */
+    char message[VL_MSG_LEN]; /* one human-readable line */
+} vl_status;
+
+/* A short name of a code ("numerical failure", ...). */
+const char *vl_code_name(vl_code code);
+
+/* ------------------------------------------------------------------- scene */
+
+typedef enum vl_tangential {
+    VL_TANGENTIAL_COULOMB = 0, /* regularised Coulomb: F_t = -min(g_t|v_t|, mu|F_n|) t */
+    VL_TANGENTIAL_HISTORY = 1  /* Cundall-Strack spring with Coulomb cap */
+} vl_tangential;
+
+typedef enum vl_integrator {
+    VL_INTEGRATOR_VERLET = 0,        /* velocity Verlet, forces from half-step velocities */
+    VL_INTEGRATOR_VERLET_PREDICT = 1 /* velocity Verlet, dashpots see v(t)+dt a(t) */
+} vl_integrator;
+
+typedef enum vl_gr_pairs {
+    VL_GR_NONE = 0,
+    VL_GR_LL = 1,      /* large-large only */
+    VL_GR_LL_LS = 2,   /* large-large and large-small */
+    VL_GR_ALL = 3      /* every species pair */
+} vl_gr_pairs;
+
+typedef struct vl_species {
+    double radius_m;        /* sphere radius [m] */
+    double density_kg_m3;   /* material density [kg/m^3] */
+    int64_t count;          /* number of spheres; < 0: use volume_fraction */
+    double volume_fraction; /* rho = N V_sphere / (lx ly gap) [1], used when count < 0 */
+} vl_species;
+
+typedef struct vl_measure {
+    vl_gr_pairs gr;          /* which pair correlations to accumulate */
+    double gr_bin_m;         /* G(r) bin width [m] */
+    double gr_rmax_m;        /* G(r) range [m] */
+    int temperatures;        /* 1: per-species horizontal and vertical T */
+    int vdist;               /* 1: horizontal velocity distributions */
+    int vdist_bins;          /* histogram bins over [-vdist_range, vdist_range] v0 */
+    double vdist_range;      /* half-width of the histogram in units of v0 [1] */
+    int pressure;            /* 1: in-plane virial pressure, total and small */
+    int depletion_fit;       /* 1: fit ln G_LL = (P/T) V_ov (needs gr, pressure) */
+    int msd;                 /* 1: unwrapped mean-squared displacement of large spheres */
+    int msd_points;          /* capacity of the MSD / drag time series */
+    int segregation;         /* 1: largest-cluster fraction and neighbour count */
+    int energy;              /* 1: energy balance (kinetic, potential, work, dissipation) */
+    int64_t sample_every;    /* steps between samples [steps] */
+    double drag_force_N;     /* constant force along +x on tagged large spheres [N] */
+    int64_t drag_count;      /* number of tagged large spheres (first ids of species 0) */
+} vl_measure;
+
+typedef struct vl_scene {
+    /* box: periodic in x and y, plates a gap apart in z */
+    double lx_m, ly_m;       /* box side lengths [m] */
+    double gap_m;            /* plate separation h [m] */
+
+    /* drive: z_bottom(t) = A sin(w t), A = gamma g / w^2, top = bottom + gap */
+    double frequency_Hz;     /* nu [Hz] */
+    double gamma;            /* Gamma = A w^2 / g [1] */
+    double gravity_m_s2;     /* g, acting along -z [m/s^2] */
+
+    int n_species;           /* 1..VL_MAX_SPECIES */
+    vl_species species[VL_MAX_SPECIES];
+
+    /* contacts: linear spring-dashpot normal force, tangential per model */
+    double restitution;      /* e for sphere-sphere contacts [1], 0 < e <= 1 */
+    double restitution_wall; /* e for sphere-plate contacts [1] */
+    double contact_time_s;   /* t_c for every pair type [s]; used when stiffness_N_m == 0 */
+    double stiffness_N_m;    /* > 0: one k_n for every pair type [N/m], damping per type */
+    double friction;         /* Coulomb mu, sphere-sphere [1] */
+    double friction_wall;    /* Coulomb mu, sphere-plate [1] */
+    vl_tangential tangential;
+    double tangential_stiffness; /* k_t / k_n [1] (history only) */
+    double tangential_damping;   /* gamma_t / gamma_n [1] */
+
+    /* run */
+    uint64_t seed;           /* initial placement; same seed, same bits */
+    double dt_s;             /* time step [s]; 0: contact_time / steps_per_contact */
+    double steps_per_contact;/* dt = t_c / this, when dt_s == 0 [1] */
+    double duration_s;       /* run length [s] for the fronts; 0: use cycles */
+    double cycles;           /* run length in drive periods for the fronts [1] */
+    double warmup_s;         /* observables start after this [s] */
+    vl_integrator integrator;
+    double initial_speed_m_s;/* rms speed of random initial velocities [m/s]; 0: at rest */
+
+    /* numerics and health */
+    double skin_m;               /* neighbour-list skin [m]; 0: automatic */
+    double max_overlap_fraction; /* health: overlap / smaller radius above this stops [1] */
+    int threads;                 /* worker threads in the step (same bits at any count) */
+
+    vl_measure measure;
+} vl_scene;
+
+/* The defaults: the paper's common parameters (nu = 30 Hz, Gamma = 3.5,
+ * r_L = 4 mm, r_L/r_s = 3.33, h = 2.3 r_L, steel, e = 0.9, t_c = 50 us,
+ * dt = t_c/50) in a 80 mm box at rho_s = 0.080, rho_L = 0.132. */
+vl_scene vl_scene_default(void);
+
+/* Validates every field. On error returns VL_ERR_INPUT and writes a message
+ * naming the field, its value and the allowed range. */
+vl_code vl_scene_check(const vl_scene *s, char *msg, size_t msg_len);
+
+/* Counts after resolving volume fractions: round(rho lx ly h / V_sphere). */
+int64_t vl_scene_count(const vl_scene *s, int species);
+/* dt actually used [s]. */
+double vl_scene_dt(const vl_scene *s);
+/* A 64-bit hash of every field that affects the physics. */
+uint64_t vl_scene_hash(const vl_scene *s);
+
+/* Contact constants of one pair type, as the core derives them.
+ * Species a, b in [0, n_species); b = -1 means the plate. */
+typedef struct vl_contact_law {
+    double m_eff_kg;     /* effective mass [kg] */
+    double k_n_N_m;      /* normal stiffness [N/m] */
+    double gamma_n_kg_s; /* normal damping [kg/s] */
+    double k_t_N_m;      /* tangential stiffness [N/m] (history) */
+    double gamma_t_kg_s; /* tangential damping [kg/s] */
+    double mu;           /* Coulomb coefficient [1] */
+    double t_c_s;        /* contact duration of the linear model [s] */
+    double e;            /* restitution of the linear model [1] */
+} vl_contact_law;
+vl_contact_law vl_scene_contact_law(const vl_scene *s, int a, int b);
+
+/* ------------------------------------------------------- preset (INI) text */
+
+/* Applies INI text (sections [box] [drive] [large] [small] [contact] [run]
+ * [measure]) onto *s.  `name` is used in messages only.  Unknown sections and
+ * keys are errors.  Values are SI; suffixes mm, um, cm, Hz, us, ms, s, g/cm3
+ * are accepted.  On error returns VL_ERR_INPUT with a message
+ * "name:line: [section] key = value: why (allowed range)". No I/O. */
+vl_code vl_preset_apply(vl_scene *s, const char *text, const char *name,
+                        char *msg, size_t msg_len);
+/* One override "section.key=value". */
+vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg_len);
+/* Writes the scene as INI text that vl_preset_apply reads back to the same
+ * scene. Returns the length it needed (like snprintf). */
+size_t vl_preset_write(const vl_scene *s, char *buf, size_t len);
+/* The keys, one per line "section.key  unit  description", for --help. */
+const char *vl_preset_keys(void);
+
+/* ------------------------------------------------------------------- world */
+
+typedef struct vl_world vl_world;
+
+/* Bytes the world of this scene needs (all of it; 0 if the scene is invalid). */
+size_t vl_world_size(const vl_scene *s);
+/* Alignment the block must have. */
+#define VL_WORLD_ALIGN 64
+
+/* Lays the world out in `mem` and places the spheres from the seed.
+ * Returns NULL and fills *st on failure. */
+vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *st);
+/* Releases nothing the caller owns; after it the block may be freed. */
+void vl_world_destroy(vl_world *w);
+
+/* Advances n steps of dt. Returns VL_OK or the code of the health check that
+ * stopped it; the state is then the one at the end of the last good step. */
+vl_code vl_world_step(vl_world *w, uint64_t n);
+const vl_status *vl_world_status(const vl_world *w);
+
+/* Live parameters: take effect at the next step boundary. */
+typedef enum vl_param {
+    VL_PARAM_GAMMA = 0,      /* [1] */
+    VL_PARAM_FREQUENCY,      /* [Hz] (drive phase kept continuous) */
+    VL_PARAM_FRICTION,       /* [1] sphere-sphere mu */
+    VL_PARAM_FRICTION_WALL,  /* [1] sphere-plate mu */
+    VL_PARAM_DRAG_FORCE,     /* [N] */
+    VL_PARAM_COUNT
+} vl_param;
+vl_code vl_world_set_param(vl_world *w, vl_param p, double value);
+double vl_world_param(const vl_world *w, vl_param p);
+const char *vl_param_name(vl_param p);
+
+const vl_scene *vl_world_scene(const vl_world *w);
+uint64_t vl_world_steps(const vl_world *w);   /* n */
+double vl_world_time(const vl_world *w);      /* t = n dt [s] */
+double vl_world_dt(const vl_world *w);        /* [s] */
+
+/* Plates at the current step: bottom z [m], bottom velocity [m/s]. */
+void vl_world_plates(const vl_world *w, double *z_bottom_m, double *vz_bottom_m_s);
+
+/* Read-only views of the particle arrays (current storage order). Positions
+ * are in the lab frame; x, y may lie outside [0, l) between neighbour-list
+ * rebuilds (wrap them with vl_world_wrap_x). */
+typedef struct vl_particles {
+    size_t n;
+    const double *x, *y, *z;       /* [m] */
+    const double *vx, *vy, *vz;    /* [m/s] */
+    const double *wx, *wy, *wz;    /* [rad/s] */
+    const double *radius;          /* [m] */
+    const double *mass;            /* [kg] */
+    const uint8_t *species;
+    const uint32_t *id;            /* stable identity across reordering */
+    const int32_t *image_x, *image_y; /* periodic images: unwrapped x = x + image_x lx */
+} vl_particles;
+vl_particles vl_world_particles(const vl_world *w);
+
+/* Counters for benchmarks and tests. */
+typedef struct vl_counters {
+    uint64_t rebuilds;        /* neighbour-list rebuilds */
+    uint64_t pairs;           /* pairs in the current list */
+    uint64_t pair_capacity;   /* fixed capacity of the pair list */
+    uint64_t contacts;        /* sphere-sphere contacts in the last step */
+    double max_overlap_ratio; /* largest overlap / smaller radius seen [1] */
+} vl_counters;
+vl_counters vl_world_counters(const vl_world *w);
+
+/* 64-bit hash of the whole state: positions, velocities, spins, step,
+ * drive parameters, RNG state, contact history, observables. */
+uint64_t vl_world_hash(const vl_world *w);
+
+/* Exact snapshot into caller memory; restore into a world of the same scene. */
+size_t vl_world_snapshot_size(const vl_world *w);
+vl_code vl_world_snapshot(const vl_world *w, void *buf, size_t len);
+/* Refuses (VL_ERR_SNAPSHOT, message in *st) a snapshot of another version,
+ * layout or scene. */
+vl_code vl_world_restore(vl_world *w, const void *buf, size_t len, vl_status *st);
+
+/* Sets one particle's state (for tests and scripted set-ups); the
+ * neighbour list is rebuilt before the next step. id is the stable id. */
+vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double pos_m[3],
+                              const double vel_m_s[3], const double spin_rad_s[3]);
+
+/* Energy of the current state [J]: kinetic (translation + rotation) and
+ * gravitational potential (z measured from 0). */
+void vl_world_energy(const vl_world *w, double *kinetic_J, double *potential_J);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* VLAYER_H */

@@ -1,0 +1,655 @@
+/* world.c -- memory layout, initial placement, the time step, parameters,
+ * hash and snapshots. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* ------------------------------------------------------------------ layout */
+
+static size_t align_up(size_t v) { return (v + (VL_WORLD_ALIGN - 1)) & ~(size_t)(VL_WORLD_ALIGN - 1); }
+
+/* Pair-list capacity: an upper bound from packing. Around a sphere of radius
+ * r_a, partners of radius r_b listed within r_a + r_b + skin have centres in
+ * a shell whose volume, times the densest packing (0.7405) over V_b, bounds
+ * their number; overlaps up to the health limit are allowed for. The bound is
+ * also capped by the count of partners. */
+static size_t pair_capacity(const vl_scene *s, double skin)
+{
+    const double packing = 0.7405;
+    double cap = 0.0;
+    for (int a = 0; a < s->n_species; a++) {
+        double na = (double)vl_scene_count(s, a);
+        double ra = s->species[a].radius_m;
+        for (int b = 0; b < s->n_species; b++) {
+            double nb = (double)vl_scene_count(s, b);
+            double rb = s->species[b].radius_m * (1.0 - s->max_overlap_fraction);
+            double outer = ra + 2.0 * s->species[b].radius_m + skin;
+            double shell = vl_sphere_volume(outer) - vl_sphere_volume(ra);
+            double per = floor(packing * shell / vl_sphere_volume(rb)) + 1.0;
+            if (per > nb) per = nb;
+            cap += 0.5 * na * per; /* each pair once */
+        }
+    }
+    return (size_t)cap + 16;
+}
+
+static void cells_of(const vl_scene *s, double skin, int *ncx, int *ncy)
+{
+    double rmax = 0.0;
+    for (int k = 0; k < s->n_species; k++)
+        if (s->species[k].radius_m > rmax) rmax = s->species[k].radius_m;
+    double cell = 2.0 * rmax + skin;
+    *ncx = (int)floor(s->lx_m / cell);
+    *ncy = (int)floor(s->ly_m / cell);
+}
+
+size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
+{
+    size_t n = 0;
+    for (int k = 0; k < s->n_species; k++) n += (size_t)vl_scene_count(s, k);
+    double skin = vl_scene_skin(s);
+    size_t cap = pair_capacity(s, skin);
+    int ncx, ncy;
+    cells_of(s, skin, &ncx, &ncy);
+    size_t ncell = (size_t)ncx * (size_t)ncy;
+    bool history = s->tangential == VL_TANGENTIAL_HISTORY;
+    bool predict = s->integrator == VL_INTEGRATOR_VERLET_PREDICT;
+    bool spin = s->friction > 0.0 || s->friction_wall > 0.0;
+    size_t off = align_up(sizeof(struct vl_world));
+    vl_arrays a;
+    memset(&a, 0, sizeof a);
+#define TAKE(ptr, count, type)                                   \
+    do {                                                         \
+        if (base) (ptr) = (type *)(void *)(base + off);          \
+        off = align_up(off + (size_t)(count) * sizeof(type));    \
+    } while (0)
+    TAKE(a.x, n, double); TAKE(a.y, n, double); TAKE(a.z, n, double);
+    TAKE(a.vx, n, double); TAKE(a.vy, n, double); TAKE(a.vz, n, double);
+    TAKE(a.wx, n, double); TAKE(a.wy, n, double); TAKE(a.wz, n, double);
+    TAKE(a.fx, n, double); TAKE(a.fy, n, double); TAKE(a.fz, n, double);
+    if (spin) { TAKE(a.tx, n, double); TAKE(a.ty, n, double); TAKE(a.tz, n, double); }
+    if (predict) {
+        TAKE(a.px, n, double); TAKE(a.py, n, double); TAKE(a.pz, n, double);
+        if (spin) { TAKE(a.pwx, n, double); TAKE(a.pwy, n, double); TAKE(a.pwz, n, double); }
+    }
+    TAKE(a.radius, n, double); TAKE(a.mass, n, double);
+    TAKE(a.inv_mass, n, double); TAKE(a.inv_inertia, n, double);
+    TAKE(a.x0, n, double); TAKE(a.y0, n, double); TAKE(a.z0, n, double);
+    if (history) TAKE(a.plate_xi, 6 * n, double);
+    TAKE(a.id, n, uint32_t); TAKE(a.species, n, uint8_t);
+    TAKE(a.image_x, n, int32_t); TAKE(a.image_y, n, int32_t);
+    TAKE(a.pair_first, n + 1, uint32_t); TAKE(a.pair_j, cap, uint32_t);
+    TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
+    if (history) {
+        TAKE(a.pair_xi, 3 * cap, double);
+        TAKE(a.old_first, n + 1, uint32_t); TAKE(a.old_j, cap, uint32_t);
+        TAKE(a.old_xi, 3 * cap, double);
+    }
+    TAKE(a.cell_start, ncell + 1, uint32_t); TAKE(a.cell_of, n, uint32_t);
+    TAKE(a.order, n, uint32_t); TAKE(a.slot_of_old, n, uint32_t);
+    TAKE(a.scratch, 6 * n, double);
+    TAKE(a.obs, vl__obs_size(s), unsigned char);
+#undef TAKE
+    if (w) {
+        w->a = a;
+        w->n = n;
+        w->pair_cap = cap;
+        w->ncx = ncx;
+        w->ncy = ncy;
+    }
+    return off;
+}
+
+size_t vl_world_size(const vl_scene *s)
+{
+    if (vl_scene_check(s, NULL, 0) != VL_OK) return 0;
+    return vl__layout(NULL, s, NULL);
+}
+
+/* --------------------------------------------------------------- failures */
+
+void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
+              double value, double limit)
+{
+    if (w->status.code != VL_OK) return; /* keep the first */
+    vl_status *st = &w->status;
+    st->code = code;
+    st->step = w->step;
+    st->particle = slot < w->n ? (int64_t)w->a.id[slot] : -1;
+    st->other = other_slot >= 0 ? (int64_t)w->a.id[other_slot] : -1;
+    snprintf(st->quantity, sizeof st->quantity, "%s", quantity);
+    st->value = isfinite(value) ? value : 0.0; /* never report a NaN */
+    st->limit = limit;
+    if (st->other >= 0)
+        snprintf(st->message, sizeof st->message,
+                 "%s at step %llu: particles %lld and %lld, %s = %.6g (limit %.6g)",
+                 vl_code_name(code), (unsigned long long)st->step, (long long)st->particle,
+                 (long long)st->other, quantity, st->value, limit);
+    else
+        snprintf(st->message, sizeof st->message,
+                 "%s at step %llu: particle %lld, %s = %.6g (limit %.6g)%s", vl_code_name(code),
+                 (unsigned long long)st->step, (long long)st->particle, quantity, st->value,
+                 limit, isfinite(value) ? "" : " (not finite)");
+}
+
+static vl_status status_of(vl_code code, const char *fmt, const char *arg)
+{
+    vl_status st;
+    memset(&st, 0, sizeof st);
+    st.code = code;
+    st.particle = st.other = -1;
+    snprintf(st.message, sizeof st.message, fmt, arg);
+    return st;
+}
+
+/* ---------------------------------------------------------------- placing */
+
+/* Random sequential addition, largest species first, on a horizontal cell
+ * grid (the cell lists' grid), overlap-free against every placed sphere
+ * including periodic images, centres at least a radius from both plates at
+ * t = 0. Deterministic from the seed. */
+static vl_code place(vl_world *w, vl_status *st)
+{
+    vl_arrays *a = &w->a;
+    const vl_scene *s = &w->scene;
+    int ord[VL_MAX_SPECIES];
+    for (int k = 0; k < s->n_species; k++) ord[k] = k;
+    for (int i = 1; i < s->n_species; i++) /* by radius, descending */
+        for (int j = i; j > 0 && s->species[ord[j]].radius_m > s->species[ord[j - 1]].radius_m; j--) {
+            int t = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = t;
+        }
+    int ncx = w->ncx, ncy = w->ncy;
+    size_t ncell = (size_t)ncx * (size_t)ncy;
+    /* a linked list per cell: cell_start holds heads, order holds next */
+    uint32_t *head = a->cell_start, *next = a->order;
+    const uint32_t none = UINT32_MAX;
+    for (size_t c = 0; c <= ncell; c++) head[c] = none;
+    size_t placed = 0;
+    double z_lo = 0.0, z_hi = w->gap; /* plates at t = 0 */
+    for (int oi = 0; oi < s->n_species; oi++) {
+        int k = ord[oi];
+        size_t count = (size_t)vl_scene_count(s, k);
+        double r = s->species[k].radius_m;
+        for (size_t m = 0; m < count; m++) {
+            uint64_t tries = 0;
+            for (;;) {
+                if (++tries > VL_PLACEMENT_TRIES_PER_SPHERE) {
+                    char what[224];
+                    snprintf(what, sizeof what,
+                             "placed %zu of %zu spheres of species %d (radius %g m) after %d tries "
+                             "for the next: lower the volume fractions or enlarge the box",
+                             m, count, k, r, VL_PLACEMENT_TRIES_PER_SPHERE);
+                    *st = status_of(VL_ERR_PLACEMENT, "placement failed: %s", what);
+                    return VL_ERR_PLACEMENT;
+                }
+                double x = vl__rng_uniform(w->rng) * w->lx;
+                double y = vl__rng_uniform(w->rng) * w->ly;
+                double z = z_lo + r + vl__rng_uniform(w->rng) * (z_hi - z_lo - 2.0 * r);
+                int cx = (int)(x / w->cell_wx), cy = (int)(y / w->cell_wy);
+                if (cx >= ncx) cx = ncx - 1;
+                if (cy >= ncy) cy = ncy - 1;
+                bool ok = true;
+                for (int dy = -1; dy <= 1 && ok; dy++)
+                    for (int dx = -1; dx <= 1 && ok; dx++) {
+                        int qx = (cx + dx + ncx) % ncx, qy = (cy + dy + ncy) % ncy;
+                        for (uint32_t j = head[(size_t)qy * ncx + qx]; j != none; j = next[j]) {
+                            double ddx = x - a->x[j], ddy = y - a->y[j], ddz = z - a->z[j];
+                            if (ddx > 0.5 * w->lx) ddx -= w->lx;
+                            if (ddx < -0.5 * w->lx) ddx += w->lx;
+                            if (ddy > 0.5 * w->ly) ddy -= w->ly;
+                            if (ddy < -0.5 * w->ly) ddy += w->ly;
+                            double rr = r + a->radius[j];
+                            if (ddx * ddx + ddy * ddy + ddz * ddz < rr * rr) { ok = false; break; }
+                        }
+                    }
+                if (!ok) continue;
+                size_t i = placed++;
+                a->x[i] = x; a->y[i] = y; a->z[i] = z;
+                a->radius[i] = r;
+                a->species[i] = (uint8_t)k;
+                size_t c = (size_t)cy * ncx + cx;
+                next[i] = head[c];
+                head[c] = (uint32_t)i;
+                break;
+            }
+        }
+    }
+    return VL_OK;
+}
+
+/* ------------------------------------------------------------------- init */
+
+void vl__plate(const vl_world *w, uint64_t step, double *z, double *vz)
+{
+    double phase = w->phase0 + w->omega * ((double)(step - w->phase_step0) * w->dt);
+    *z = w->amplitude * sin(phase);
+    *vz = w->amplitude * w->omega * cos(phase);
+}
+
+static void set_drive(vl_world *w, double gamma, double freq)
+{
+    /* keep the plate's phase continuous across a frequency change */
+    double phase = w->phase0 + w->omega * ((double)(w->step - w->phase_step0) * w->dt);
+    w->param[VL_PARAM_GAMMA] = gamma;
+    w->param[VL_PARAM_FREQUENCY] = freq;
+    w->omega = 2.0 * M_PI * freq;
+    w->amplitude = w->omega > 0.0 ? gamma * w->gravity / (w->omega * w->omega) : 0.0;
+    w->phase0 = fmod(phase, 2.0 * M_PI);
+    w->phase_step0 = w->step;
+}
+
+static void set_laws(vl_world *w)
+{
+    const vl_scene *s = &w->scene;
+    for (int a = 0; a < s->n_species; a++) {
+        for (int b = -1; b < s->n_species; b++) {
+            vl_contact_law c = vl_scene_contact_law(s, a, b);
+            vl_law *l = b < 0 ? &w->wall[a] : &w->law[a][b];
+            l->k_n = c.k_n_N_m;
+            l->gamma_n = c.gamma_n_kg_s;
+            l->k_t = c.k_t_N_m;
+            l->gamma_t = c.gamma_t_kg_s;
+            l->mu = b < 0 ? w->param[VL_PARAM_FRICTION_WALL] : w->param[VL_PARAM_FRICTION];
+            double rmin = s->species[a].radius_m;
+            if (b >= 0 && s->species[b].radius_m < rmin) rmin = s->species[b].radius_m;
+            l->delta_max = s->max_overlap_fraction * rmin;
+        }
+    }
+}
+
+vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *st)
+{
+    vl_status local;
+    if (!st) st = &local;
+    char msg[VL_MSG_LEN];
+    if (vl_scene_check(s, msg, sizeof msg) != VL_OK) {
+        *st = status_of(VL_ERR_INPUT, "%s", msg);
+        return NULL;
+    }
+    size_t need = vl__layout(NULL, s, NULL);
+    if (!mem || bytes < need || ((uintptr_t)mem % VL_WORLD_ALIGN) != 0) {
+        char what[96];
+        snprintf(what, sizeof what, "need %zu bytes aligned to %d, got %zu", need, VL_WORLD_ALIGN,
+                 bytes);
+        *st = status_of(VL_ERR_MEMORY, "memory block: %s", what);
+        return NULL;
+    }
+    memset(mem, 0, need);
+    vl_world *w = mem;
+    w->magic = VL_WORLD_MAGIC;
+    w->bytes = need;
+    w->scene = *s;
+    w->scene_hash = vl_scene_hash(s);
+    vl__layout(w, s, mem);
+    w->n_species = s->n_species;
+    w->dt = vl_scene_dt(s);
+    w->lx = s->lx_m;
+    w->ly = s->ly_m;
+    w->gap = s->gap_m;
+    w->gravity = s->gravity_m_s2;
+    w->skin = vl_scene_skin(s);
+    w->cell_wx = w->lx / w->ncx;
+    w->cell_wy = w->ly / w->ncy;
+    double rmin = INFINITY;
+    for (int k = 0; k < s->n_species; k++) {
+        w->species_radius[k] = s->species[k].radius_m;
+        w->species_mass[k] = s->species[k].density_kg_m3 * vl_sphere_volume(s->species[k].radius_m);
+        if (s->species[k].radius_m < rmin) rmin = s->species[k].radius_m;
+    }
+    /* no sphere may move further in one step than the overlap the health
+     * check allows, or a contact can be stepped over */
+    w->step_limit = s->max_overlap_fraction * rmin;
+    w->param[VL_PARAM_FRICTION] = s->friction;
+    w->param[VL_PARAM_FRICTION_WALL] = s->friction_wall;
+    w->param[VL_PARAM_DRAG_FORCE] = s->measure.drag_force_N;
+    w->omega = 0.0;
+    w->phase0 = 0.0;
+    w->phase_step0 = 0;
+    set_drive(w, s->gamma, s->frequency_Hz);
+    set_laws(w);
+    w->kernel = -1; /* chosen by forces.c on first use */
+    vl__rng_seed(w->rng, s->seed);
+    w->counters.pair_capacity = w->pair_cap;
+    vl_arrays *a = &w->a;
+    if (place(w, st) != VL_OK) return NULL;
+    for (size_t i = 0; i < w->n; i++) {
+        int k = a->species[i];
+        double m = w->species_mass[k], r = a->radius[i];
+        a->id[i] = (uint32_t)i;
+        a->mass[i] = m;
+        a->inv_mass[i] = 1.0 / m;
+        a->inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+        if (s->initial_speed_m_s > 0.0) {
+            double sd = s->initial_speed_m_s / sqrt(3.0); /* per component */
+            a->vx[i] = sd * vl__rng_normal(w->rng);
+            a->vy[i] = sd * vl__rng_normal(w->rng);
+            a->vz[i] = sd * vl__rng_normal(w->rng);
+        }
+    }
+    w->drag_id_base = UINT32_MAX;
+    for (size_t i = 0; i < w->n; i++)
+        if (a->species[i] == 0 && a->id[i] < w->drag_id_base) w->drag_id_base = a->id[i];
+    vl__obs_init(w);
+    w->need_rebuild = true;
+    vl__rebuild(w);
+    vl_code c = vl__forces(w);
+    if (c != VL_OK) {
+        *st = w->status;
+        return NULL;
+    }
+    memset(st, 0, sizeof *st);
+    st->particle = st->other = -1;
+    return w;
+}
+
+void vl_world_destroy(vl_world *w)
+{
+    if (w) w->magic = 0;
+}
+
+/* -------------------------------------------------------------------- step */
+
+/* Half kick of velocities (and spins) by the current forces. */
+static void kick(vl_world *w, bool spin)
+{
+    vl_arrays *a = &w->a;
+    const double h = 0.5 * w->dt;
+    const size_t n = w->n;
+    for (size_t i = 0; i < n; i++) {
+        double s = h * a->inv_mass[i];
+        a->vx[i] += s * a->fx[i];
+        a->vy[i] += s * a->fy[i];
+        a->vz[i] += s * a->fz[i];
+    }
+    if (spin)
+        for (size_t i = 0; i < n; i++) {
+            double s = h * a->inv_inertia[i];
+            a->wx[i] += s * a->tx[i];
+            a->wy[i] += s * a->ty[i];
+            a->wz[i] += s * a->tz[i];
+        }
+}
+
+/* Drift positions by dt; checks the move against the health limit and the
+ * displacement since the last rebuild against half the skin. */
+static bool drift(vl_world *w)
+{
+    vl_arrays *a = &w->a;
+    const double dt = w->dt;
+    const double lim2 = w->step_limit * w->step_limit;
+    const double half_skin2 = 0.25 * w->skin * w->skin;
+    double worst = 0.0, moved = 0.0;
+    size_t worst_i = 0;
+    const size_t n = w->n;
+    for (size_t i = 0; i < n; i++) {
+        double dx = dt * a->vx[i], dy = dt * a->vy[i], dz = dt * a->vz[i];
+        double d2 = dx * dx + dy * dy + dz * dz;
+        if (!(d2 <= worst)) { worst = d2; worst_i = i; } /* NaN lands here too */
+        a->x[i] += dx;
+        a->y[i] += dy;
+        a->z[i] += dz;
+        double ex = a->x[i] - a->x0[i], ey = a->y[i] - a->y0[i], ez = a->z[i] - a->z0[i];
+        double e2 = ex * ex + ey * ey + ez * ez;
+        if (e2 > moved) moved = e2;
+    }
+    if (!(worst <= lim2)) {
+        double v = sqrt(a->vx[worst_i] * a->vx[worst_i] + a->vy[worst_i] * a->vy[worst_i] +
+                        a->vz[worst_i] * a->vz[worst_i]);
+        /* undo the move so the state stays finite and reportable */
+        for (size_t i = 0; i < n; i++) {
+            a->x[i] -= dt * a->vx[i];
+            a->y[i] -= dt * a->vy[i];
+            a->z[i] -= dt * a->vz[i];
+        }
+        vl__fail(w, VL_ERR_NUMERIC, worst_i, -1, "speed", v, w->step_limit / dt);
+        return false;
+    }
+    return moved > half_skin2;
+}
+
+static void predict(vl_world *w, bool spin)
+{
+    vl_arrays *a = &w->a;
+    const double h = 0.5 * w->dt;
+    for (size_t i = 0; i < w->n; i++) {
+        double s = h * a->inv_mass[i];
+        a->px[i] = a->vx[i] + s * a->fx[i];
+        a->py[i] = a->vy[i] + s * a->fy[i];
+        a->pz[i] = a->vz[i] + s * a->fz[i];
+    }
+    if (spin)
+        for (size_t i = 0; i < w->n; i++) {
+            double s = h * a->inv_inertia[i];
+            a->pwx[i] = a->wx[i] + s * a->tx[i];
+            a->pwy[i] = a->wy[i] + s * a->ty[i];
+            a->pwz[i] = a->wz[i] + s * a->tz[i];
+        }
+}
+
+/* Sample when the step count is a multiple of sample_every, after warmup. */
+static bool sample_due(const vl_world *w)
+{
+    if (w->a.obs == NULL || vl__obs_size(&w->scene) == 0) return false;
+    if (w->step % (uint64_t)w->scene.measure.sample_every) return false;
+    return (double)w->step * w->dt >= w->scene.warmup_s;
+}
+
+vl_code vl_world_step(vl_world *w, uint64_t nsteps)
+{
+    if (w->status.code != VL_OK) return w->status.code;
+    const bool spin = w->a.tx != NULL;
+    const bool pred = w->a.px != NULL;
+    for (uint64_t k = 0; k < nsteps; k++) {
+        kick(w, spin);
+        bool rebuild = drift(w);
+        if (w->status.code != VL_OK) return w->status.code;
+        w->step++;
+        if (pred) {
+            /* predicted v(t+dt) = v(t+dt/2) + dt/2 a(t) */
+            predict(w, spin);
+        }
+        if (rebuild || w->need_rebuild) vl__rebuild(w);
+        vl_code c = vl__forces(w);
+        if (c != VL_OK) return c;
+        kick(w, spin);
+        if (sample_due(w)) vl__obs_sample(w);
+    }
+    return VL_OK;
+}
+
+const vl_status *vl_world_status(const vl_world *w) { return &w->status; }
+
+/* -------------------------------------------------------------- parameters */
+
+static const char *param_names[VL_PARAM_COUNT] = { "gamma", "frequency", "friction",
+                                                   "friction_wall", "drag_force" };
+const char *vl_param_name(vl_param p) { return p < VL_PARAM_COUNT ? param_names[p] : "?"; }
+
+vl_code vl_world_set_param(vl_world *w, vl_param p, double v)
+{
+    if (!isfinite(v)) return VL_ERR_INPUT;
+    switch (p) {
+    case VL_PARAM_GAMMA:
+        if (v < 0.0 || v > 1e3) return VL_ERR_INPUT;
+        set_drive(w, v, w->param[VL_PARAM_FREQUENCY]);
+        return VL_OK;
+    case VL_PARAM_FREQUENCY:
+        if (v <= 0.0 || v > 1e6) return VL_ERR_INPUT;
+        set_drive(w, w->param[VL_PARAM_GAMMA], v);
+        return VL_OK;
+    case VL_PARAM_FRICTION:
+    case VL_PARAM_FRICTION_WALL:
+        if (v < 0.0 || v > 10.0) return VL_ERR_INPUT;
+        /* the kernel without friction has no spin arrays: it cannot gain friction */
+        if (v > 0.0 && w->a.tx == NULL) return VL_ERR_INPUT;
+        w->param[p] = v;
+        set_laws(w);
+        return VL_OK;
+    case VL_PARAM_DRAG_FORCE:
+        if (fabs(v) > 1e6) return VL_ERR_INPUT;
+        w->param[p] = v;
+        return VL_OK;
+    default: return VL_ERR_INPUT;
+    }
+}
+
+double vl_world_param(const vl_world *w, vl_param p) { return p < VL_PARAM_COUNT ? w->param[p] : NAN; }
+
+/* --------------------------------------------------------------- accessors */
+
+const vl_scene *vl_world_scene(const vl_world *w) { return &w->scene; }
+uint64_t vl_world_steps(const vl_world *w) { return w->step; }
+double vl_world_time(const vl_world *w) { return (double)w->step * w->dt; }
+double vl_world_dt(const vl_world *w) { return w->dt; }
+void vl_world_plates(const vl_world *w, double *z, double *vz)
+{
+    double zz, vv;
+    vl__plate(w, w->step, &zz, &vv);
+    if (z) *z = zz;
+    if (vz) *vz = vv;
+}
+
+vl_particles vl_world_particles(const vl_world *w)
+{
+    const vl_arrays *a = &w->a;
+    vl_particles p = { w->n, a->x, a->y, a->z, a->vx, a->vy, a->vz, a->wx, a->wy, a->wz,
+                       a->radius, a->mass, a->species, a->id, a->image_x, a->image_y };
+    return p;
+}
+
+vl_counters vl_world_counters(const vl_world *w)
+{
+    vl_counters c = w->counters;
+    c.pairs = w->n_pairs;
+    c.pair_capacity = w->pair_cap;
+    return c;
+}
+
+vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double p[3], const double v[3],
+                              const double om[3])
+{
+    vl_arrays *a = &w->a;
+    for (size_t i = 0; i < w->n; i++) {
+        if (a->id[i] != id) continue;
+        if (p) { a->x[i] = p[0]; a->y[i] = p[1]; a->z[i] = p[2]; }
+        if (v) { a->vx[i] = v[0]; a->vy[i] = v[1]; a->vz[i] = v[2]; }
+        if (om) { a->wx[i] = om[0]; a->wy[i] = om[1]; a->wz[i] = om[2]; }
+        if (a->plate_xi) memset(&a->plate_xi[6 * i], 0, 6 * sizeof(double));
+        vl__rebuild(w);
+        return vl__forces(w);
+    }
+    return VL_ERR_INPUT;
+}
+
+void vl_world_energy(const vl_world *w, double *ke, double *pe)
+{
+    const vl_arrays *a = &w->a;
+    double k = 0.0, u = 0.0;
+    for (size_t i = 0; i < w->n; i++) {
+        double m = a->mass[i];
+        k += 0.5 * m * (a->vx[i] * a->vx[i] + a->vy[i] * a->vy[i] + a->vz[i] * a->vz[i]);
+        double w2 = a->wx[i] * a->wx[i] + a->wy[i] * a->wy[i] + a->wz[i] * a->wz[i];
+        k += 0.5 * w2 / a->inv_inertia[i];
+        u += m * w->gravity * a->z[i];
+    }
+    if (ke) *ke = k;
+    if (pe) *pe = u;
+}
+
+/* ------------------------------------------------------------ hash, snapshot */
+
+uint64_t vl_world_hash(const vl_world *w)
+{
+    const vl_arrays *a = &w->a;
+    const size_t n = w->n;
+    uint64_t h = VL_HASH_SEED;
+    h = vl_hash_bytes(h, &w->scene_hash, sizeof w->scene_hash);
+    h = vl_hash_bytes(h, &w->step, sizeof w->step);
+    h = vl_hash_bytes(h, w->rng, sizeof w->rng);
+    h = vl_hash_bytes(h, w->param, sizeof w->param);
+    h = vl_hash_bytes(h, &w->phase0, sizeof w->phase0);
+    h = vl_hash_bytes(h, &w->phase_step0, sizeof w->phase_step0);
+    const double *arr[] = { a->x, a->y, a->z, a->vx, a->vy, a->vz, a->wx, a->wy, a->wz };
+    for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++)
+        h = vl_hash_bytes(h, arr[k], n * sizeof(double));
+    h = vl_hash_bytes(h, a->id, n * sizeof(uint32_t));
+    h = vl_hash_bytes(h, a->image_x, n * sizeof(int32_t));
+    h = vl_hash_bytes(h, a->image_y, n * sizeof(int32_t));
+    if (a->plate_xi) {
+        h = vl_hash_bytes(h, a->plate_xi, 6 * n * sizeof(double));
+        h = vl_hash_bytes(h, &w->n_pairs, sizeof w->n_pairs);
+        h = vl_hash_bytes(h, a->pair_first, (n + 1) * sizeof(uint32_t));
+        h = vl_hash_bytes(h, a->pair_j, w->n_pairs * sizeof(uint32_t));
+        h = vl_hash_bytes(h, a->pair_xi, 3 * w->n_pairs * sizeof(double));
+    }
+    return vl__obs_hash(w, h);
+}
+
+/* A snapshot is a header, then the whole block with its pointers zeroed. */
+typedef struct snap_header {
+    uint64_t magic;
+    uint32_t layout;
+    uint32_t pad;
+    uint64_t scene_hash;
+    uint64_t bytes;
+    char version[16];
+} snap_header;
+
+size_t vl_world_snapshot_size(const vl_world *w) { return sizeof(snap_header) + w->bytes; }
+
+vl_code vl_world_snapshot(const vl_world *w, void *buf, size_t len)
+{
+    if (len < vl_world_snapshot_size(w)) return VL_ERR_MEMORY;
+    snap_header h;
+    memset(&h, 0, sizeof h);
+    h.magic = VL_WORLD_MAGIC;
+    h.layout = VL_LAYOUT_VERSION;
+    h.scene_hash = w->scene_hash;
+    h.bytes = w->bytes;
+    snprintf(h.version, sizeof h.version, "%s", VL_VERSION);
+    unsigned char *out = buf;
+    memcpy(out, &h, sizeof h);
+    memcpy(out + sizeof h, w, w->bytes);
+    struct vl_world *copy = (struct vl_world *)(void *)(out + sizeof h);
+    memset(&copy->a, 0, sizeof copy->a);
+    return VL_OK;
+}
+
+vl_code vl_world_restore(vl_world *w, const void *buf, size_t len, vl_status *st)
+{
+    vl_status local;
+    if (!st) st = &local;
+    snap_header h;
+    if (len < sizeof h) {
+        *st = status_of(VL_ERR_SNAPSHOT, "snapshot: %s", "truncated header");
+        return VL_ERR_SNAPSHOT;
+    }
+    memcpy(&h, buf, sizeof h);
+    char why[VL_MSG_LEN];
+    why[0] = '\0';
+    if (h.magic != VL_WORLD_MAGIC)
+        snprintf(why, sizeof why, "not a vlayer snapshot");
+    else if (h.layout != VL_LAYOUT_VERSION || strncmp(h.version, VL_VERSION, sizeof h.version))
+        snprintf(why, sizeof why, "written by version %.15s layout %u, this is version %s layout %u",
+                 h.version, h.layout, VL_VERSION, VL_LAYOUT_VERSION);
+    else if (h.scene_hash != w->scene_hash)
+        snprintf(why, sizeof why, "of another scene (scene hash %016llx, this scene %016llx)",
+                 (unsigned long long)h.scene_hash, (unsigned long long)w->scene_hash);
+    else if (h.bytes != w->bytes || len != sizeof h + h.bytes)
+        snprintf(why, sizeof why, "truncated or of another size (%zu bytes, expected %zu)", len,
+                 sizeof h + w->bytes);
+    if (why[0]) {
+        *st = status_of(VL_ERR_SNAPSHOT, "snapshot refused: %s", why);
+        return VL_ERR_SNAPSHOT;
+    }
+    vl_arrays keep = w->a;
+    int threads = w->scene.threads;
+    memcpy(w, (const unsigned char *)buf + sizeof h, h.bytes);
+    w->a = keep;
+    w->scene.threads = threads; /* same bits at any thread count */
+    memset(st, 0, sizeof *st);
+    st->particle = st->other = -1;
+    return VL_OK;
+}
