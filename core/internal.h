@@ -15,6 +15,9 @@
 #define VL_HASH_SEED 0xcbf29ce484222325ull
 #define VL_WORLD_MAGIC 0x766c6179657231ull /* "vlayer1" */
 #define VL_PLACEMENT_TRIES_PER_SPHERE 20000
+#define VL_PAIRS_MEANFIELD_FACTOR 4.0 /* automatic pair capacity: x ideal-gas pairs ... */
+#define VL_PAIRS_PER_PARTICLE 8.0     /* ... + this many per sphere */
+#define VL_HISTORY_FRACTION 4         /* contacts carried over a rebuild <= pairs / this */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
 
@@ -32,6 +35,11 @@ typedef struct vl_law {
     double delta_max;/* health limit on the overlap [m] */
 } vl_law;
 
+typedef struct vl_old_contact {
+    uint32_t lo, hi; /* old slots, lo < hi */
+    double xi[3];    /* spring, oriented lo -> hi [m] */
+} vl_old_contact;
+
 /* Per-particle arrays, in storage order (reordered by cell at rebuilds). */
 typedef struct vl_arrays {
     double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz; /* state */
@@ -48,9 +56,8 @@ typedef struct vl_arrays {
     uint32_t *pair_j;       /* [pair_cap] */
     int8_t *pair_sx, *pair_sy; /* periodic shift of j, in box lengths */
     double *pair_xi;        /* history: 3 per pair [m] */
-    /* previous list, kept for moving the contact history across a rebuild */
-    uint32_t *old_first, *old_j;
-    double *old_xi;
+    /* springs of the pairs in contact before a rebuild, by old slots, ascending */
+    struct vl_old_contact *old;
     /* cells and reordering scratch */
     uint32_t *cell_start;   /* [ncells + 1] */
     uint32_t *cell_of;      /* [n] */
@@ -82,6 +89,7 @@ struct vl_world {
     int ncx, ncy;               /* cells along x and y */
     double cell_wx, cell_wy;    /* cell widths [m] */
     size_t pair_cap;
+    size_t old_cap;             /* capacity of a.old */
     int kernel;                 /* index of the force kernel chosen at init */
 
     /* drive: phase = phase0 + omega (step - step0) dt keeps t = n dt exact

@@ -77,16 +77,16 @@ static void sort_by_cell(vl_world *w)
     for (size_t i = 0; i < n; i++) a->cell_of[i] = cell_index(w, a->x[i], a->y[i]);
 }
 
-/* History of old pair (old slots lo < hi), or NULL. Rows are ascending. */
-static const double *old_history(const vl_arrays *a, uint32_t lo, uint32_t hi)
+/* Spring of old pair (old slots lo < hi), or NULL: binary search. */
+static const double *old_history(const vl_old_contact *old, size_t n_old, uint32_t lo, uint32_t hi)
 {
-    uint32_t b = a->old_first[lo], e = a->old_first[lo + 1];
+    size_t b = 0, e = n_old;
     while (b < e) {
-        uint32_t m = b + (e - b) / 2;
-        if (a->old_j[m] < hi) b = m + 1;
+        size_t m = b + (e - b) / 2;
+        if (old[m].lo < lo || (old[m].lo == lo && old[m].hi < hi)) b = m + 1;
         else e = m;
     }
-    if (b < a->old_first[lo + 1] && a->old_j[b] == hi) return &a->old_xi[3 * (size_t)b];
+    if (b < n_old && old[b].lo == lo && old[b].hi == hi) return old[b].xi;
     return NULL;
 }
 
@@ -95,10 +95,23 @@ void vl__rebuild(vl_world *w)
     vl_arrays *a = &w->a;
     const size_t n = w->n;
     const bool history = a->pair_xi != NULL;
-    if (history) { /* keep the old list, in the old slot numbering */
-        memcpy(a->old_first, a->pair_first, (n + 1) * sizeof(uint32_t));
-        memcpy(a->old_j, a->pair_j, w->n_pairs * sizeof(uint32_t));
-        memcpy(a->old_xi, a->pair_xi, 3 * w->n_pairs * sizeof(double));
+    size_t n_old = 0;
+    if (history) { /* keep the springs in contact, in the old slot numbering;
+                      rows and their partners ascend, so the list is sorted */
+        for (size_t i = 0; i < n && w->n_pairs > 0; i++)
+            for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+                const double *x = &a->pair_xi[3 * (size_t)p];
+                if (x[0] == 0.0 && x[1] == 0.0 && x[2] == 0.0) continue;
+                if (n_old == w->old_cap) {
+                    vl__fail(w, VL_ERR_OVERFLOW, i, a->pair_j[p], "contact history table",
+                             (double)n_old, (double)w->old_cap);
+                    break;
+                }
+                vl_old_contact *o = &a->old[n_old++];
+                o->lo = (uint32_t)i;
+                o->hi = a->pair_j[p];
+                o->xi[0] = x[0]; o->xi[1] = x[1]; o->xi[2] = x[2];
+            }
     }
     wrap(w);
     sort_by_cell(w);
@@ -130,7 +143,8 @@ void vl__rebuild(vl_world *w)
                     double rc = ri + a->radius[j] + skin;
                     if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
                     if (np == w->pair_cap) {
-                        vl__fail(w, VL_ERR_OVERFLOW, i, j, "pair table", (double)np,
+                        vl__fail(w, VL_ERR_OVERFLOW, i, j,
+                                 "pair table (raise numerics.pair_capacity)", (double)np,
                                  (double)w->pair_cap);
                         full = true;
                         break;
@@ -157,7 +171,8 @@ void vl__rebuild(vl_world *w)
         for (size_t i = 0; i < n; i++)
             for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
                 uint32_t oi = a->order[i], oj = a->order[a->pair_j[p]];
-                const double *h = oi < oj ? old_history(a, oi, oj) : old_history(a, oj, oi);
+                const double *h = oi < oj ? old_history(a->old, n_old, oi, oj)
+                                          : old_history(a->old, n_old, oj, oi);
                 /* the spring is stored oriented from the lower slot to the higher */
                 double sgn = oi < oj ? 1.0 : -1.0;
                 double *x = &a->pair_xi[3 * (size_t)p];

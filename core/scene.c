@@ -241,6 +241,9 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
                     (int)s->integrator);
     RANGE("numerics.skin", s->skin_m, 0.0, rmax * 4.0, 0, "m");
     RANGE("numerics.max_overlap_fraction", s->max_overlap_fraction, 0.0, 1.0, 1, "");
+    if (s->pair_capacity < 0 || s->pair_capacity > UINT32_MAX / 2)
+        return fail(msg, len, "numerics.pair_capacity = %lld is out of range: allowed 0 (automatic) "
+                    "or [1, %lld]", (long long)s->pair_capacity, (long long)(UINT32_MAX / 2));
     if (s->threads < 1 || s->threads > VL_MAX_THREADS)
         return fail(msg, len, "run.threads = %d is out of range: allowed [1, %d]", s->threads,
                     VL_MAX_THREADS);
@@ -320,6 +323,7 @@ uint64_t vl_scene_hash(const vl_scene *s)
     double skin = vl_scene_skin(s);
     HF(h, skin);
     HF(h, s->max_overlap_fraction);
+    HF(h, s->pair_capacity);
     const vl_measure *m = &s->measure;
     int gr = (int)m->gr;
     HF(h, gr); HF(h, m->gr_bin_m); HF(h, m->gr_rmax_m); HF(h, m->temperatures);

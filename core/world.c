@@ -10,30 +10,43 @@
 
 static size_t align_up(size_t v) { return (v + (VL_WORLD_ALIGN - 1)) & ~(size_t)(VL_WORLD_ALIGN - 1); }
 
-/* Pair-list capacity: an upper bound from packing. Around a sphere of radius
- * r_a, partners of radius r_b listed within r_a + r_b + skin have centres in
- * a shell whose volume, times the densest packing (0.7405) over V_b, bounds
- * their number; overlaps up to the health limit are allowed for. The bound is
- * also capped by the count of partners. */
+/* Pair-list capacity. A hard upper bound from packing: around a sphere of
+ * radius r_a, partners of radius r_b listed within r_a + r_b + skin lie in a
+ * shell whose volume, times the densest packing over V_b, bounds their
+ * number (overlaps up to the health limit allowed for). That bound is ~100x
+ * what a layer at these densities ever holds, so the automatic capacity is
+ * the ideal-gas estimate (centres uniform in the slab they can reach) times
+ * VL_PAIRS_MEANFIELD_FACTOR plus VL_PAIRS_PER_PARTICLE per sphere (room for a
+ * close-packed cluster), never above the hard bound. Running out stops the
+ * step with VL_ERR_OVERFLOW naming the table and numerics.pair_capacity. */
 static size_t pair_capacity(const vl_scene *s, double skin)
 {
     const double packing = 0.7405;
-    double cap = 0.0;
+    double hard = 0.0, ideal = 0.0, ntot = 0.0;
     for (int a = 0; a < s->n_species; a++) {
         double na = (double)vl_scene_count(s, a);
         double ra = s->species[a].radius_m;
+        ntot += na;
         for (int b = 0; b < s->n_species; b++) {
             double nb = (double)vl_scene_count(s, b);
-            double rb = s->species[b].radius_m * (1.0 - s->max_overlap_fraction);
-            double outer = ra + 2.0 * s->species[b].radius_m + skin;
+            double rb = s->species[b].radius_m;
+            double outer = ra + 2.0 * rb + skin;
             double shell = vl_sphere_volume(outer) - vl_sphere_volume(ra);
-            double per = floor(packing * shell / vl_sphere_volume(rb)) + 1.0;
+            double per = floor(packing * shell / vl_sphere_volume(rb * (1.0 - s->max_overlap_fraction))) + 1.0;
             if (per > nb) per = nb;
-            cap += 0.5 * na * per; /* each pair once */
+            hard += 0.5 * na * per; /* each pair once */
+            double rc = ra + rb + skin, slab = s->gap_m - 2.0 * rb;
+            double reach = fmin(vl_sphere_volume(rc), M_PI * rc * rc * slab);
+            ideal += 0.5 * na * nb / (s->lx_m * s->ly_m * slab) * reach;
         }
     }
-    return (size_t)cap + 16;
+    if (s->pair_capacity > 0) return (size_t)s->pair_capacity;
+    double cap = VL_PAIRS_MEANFIELD_FACTOR * ideal + VL_PAIRS_PER_PARTICLE * ntot;
+    return (size_t)fmin(cap, hard) + 16;
 }
+
+/* Spring histories carried across a rebuild: only pairs in contact. */
+static size_t history_capacity(size_t pair_cap) { return pair_cap / VL_HISTORY_FRACTION + 16; }
 
 static void cells_of(const vl_scene *s, double skin, int *ncx, int *ncy)
 {
@@ -84,8 +97,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
     if (history) {
         TAKE(a.pair_xi, 3 * cap, double);
-        TAKE(a.old_first, n + 1, uint32_t); TAKE(a.old_j, cap, uint32_t);
-        TAKE(a.old_xi, 3 * cap, double);
+        TAKE(a.old, history_capacity(cap), vl_old_contact);
     }
     TAKE(a.cell_start, ncell + 1, uint32_t); TAKE(a.cell_of, n, uint32_t);
     TAKE(a.order, n, uint32_t); TAKE(a.slot_of_old, n, uint32_t);
@@ -96,6 +108,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
         w->a = a;
         w->n = n;
         w->pair_cap = cap;
+        w->old_cap = history ? history_capacity(cap) : 0;
         w->ncx = ncx;
         w->ncy = ncy;
     }
