@@ -1,0 +1,190 @@
+/* bench_speed.c -- throughput of one scene configuration: one table row.
+ *
+ *   bench_speed CASE [--reps N] [--warm STEPS] [--timed STEPS] [--scale S]
+ *   bench_speed --list
+ *
+ * Each repetition builds a fresh world (untimed), runs `warm` steps untimed,
+ * then times `timed` steps with CLOCK_MONOTONIC. The row gives the median
+ * over the repetitions of ns per particle-step and particle-steps/s, the
+ * spread (min..max rate), the peak RSS of this process (getrusage: run one
+ * case per process), bytes per particle (vl_world_size / N) and the state
+ * hash after the last repetition (the same for every repetition: it is
+ * printed to show the work is real and repeatable).
+ *
+ * Case "threads" runs the same scene at threads = 1 and 2 and prints both
+ * hashes and rates (they must match bit for bit). */
+#include "bench.h"
+
+#include <sys/resource.h>
+
+#define MAX_REPS 64
+
+typedef struct bench_case {
+    const char *name;
+    const char *what;
+    char scene_kind;   /* 'p' lammps-parity, 'f' fig2 */
+    int friction;      /* 0: frictionless kernel (mu = 0: no spin) */
+    int history;       /* 1: Cundall-Strack spring, 0: regularised Coulomb */
+    int observables;   /* 1: every observable on */
+} bench_case;
+
+static const bench_case cases[] = {
+    { "parity", "lammps-parity, history friction, observables off (the LAMMPS comparison)", 'p', 1, 1, 0 },
+    { "parity-full", "lammps-parity, history friction, every observable on", 'p', 1, 1, 1 },
+    { "parity-coulomb", "lammps-parity, no-history (regularised Coulomb) kernel, observables on", 'p', 1, 0, 1 },
+    { "parity-frictionless", "lammps-parity, frictionless kernel (no spin), observables on", 'p', 0, 0, 1 },
+    { "parity-noobs", "lammps-parity, history friction, no observables", 'p', 1, 1, 0 },
+    { "fig2", "fig2-segregation, default contact model (t_c = 50 us, dt = t_c/50, Coulomb)", 'f', 1, 0, 0 },
+    { "threads", "lammps-parity at threads = 1 and 2", 'p', 1, 1, 0 },
+};
+#define N_CASES (sizeof cases / sizeof cases[0])
+
+static void observables_on(vl_scene *s)
+{
+    s->measure.gr = VL_GR_ALL;
+    s->measure.temperatures = 1;
+    s->measure.vdist = 1;
+    s->measure.pressure = 1;
+    s->measure.depletion_fit = 1;
+    s->measure.msd = 1;
+    s->measure.segregation = 1;
+    s->measure.energy = 1;
+    s->measure.sample_every = 100;
+}
+
+static vl_scene scene_of(const bench_case *c, double scale)
+{
+    vl_scene s = c->scene_kind == 'p' ? bench_scene_parity(scale) : bench_scene_fig2(scale);
+    if (!c->friction) s.friction = s.friction_wall = 0.0;
+    s.tangential = c->history ? VL_TANGENTIAL_HISTORY : VL_TANGENTIAL_COULOMB;
+    if (c->observables) observables_on(&s);
+    return s;
+}
+
+typedef struct run_result {
+    double rate;      /* particle-steps/s */
+    uint64_t hash;
+    vl_code code;
+    char message[VL_MSG_LEN];
+} run_result;
+
+static run_result run_once(const vl_scene *s, uint64_t warm, uint64_t timed)
+{
+    run_result r;
+    memset(&r, 0, sizeof r);
+    bench_world b;
+    vl_status st;
+    if (bench_world_open(&b, s, &st) != 0) {
+        r.code = st.code;
+        snprintf(r.message, sizeof r.message, "%s", st.message);
+        return r;
+    }
+    size_t n = vl_world_particles(b.w).n;
+    r.code = vl_world_step(b.w, warm);
+    if (r.code == VL_OK) {
+        double t0 = bench_now_s();
+        r.code = vl_world_step(b.w, timed);
+        double t1 = bench_now_s();
+        r.rate = (double)n * (double)timed / (t1 - t0);
+    }
+    if (r.code != VL_OK) snprintf(r.message, sizeof r.message, "%s", vl_world_status(b.w)->message);
+    r.hash = vl_world_hash(b.w);
+    bench_world_close(&b);
+    return r;
+}
+
+static double peak_rss_mb(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return (double)ru.ru_maxrss / 1024.0; /* ru_maxrss is in KiB on Linux */
+}
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: bench_speed CASE [--reps N] [--warm STEPS] [--timed STEPS] [--scale S]\n"
+                    "       bench_speed --list\n");
+    exit(2);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) usage();
+    if (!strcmp(argv[1], "--list")) {
+        for (size_t i = 0; i < N_CASES; i++) printf("%-20s %s\n", cases[i].name, cases[i].what);
+        return 0;
+    }
+    const bench_case *c = NULL;
+    for (size_t i = 0; i < N_CASES; i++)
+        if (!strcmp(argv[1], cases[i].name)) c = &cases[i];
+    if (!c) usage();
+    int reps = 5;
+    double scale = 1.0;
+    int64_t warm = -1, timed = -1;
+    for (int i = 2; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--warm")) warm = atoll(argv[i + 1]);
+        else if (!strcmp(argv[i], "--timed")) timed = atoll(argv[i + 1]);
+        else if (!strcmp(argv[i], "--scale")) scale = atof(argv[i + 1]);
+        else usage();
+    }
+    if (reps < 1 || reps > MAX_REPS || scale <= 0.0) usage();
+    vl_scene s = scene_of(c, scale);
+    /* the LAMMPS protocol by default: one vibration period untimed, two timed */
+    uint64_t period = (uint64_t)llround(1.0 / (s.frequency_Hz * vl_scene_dt(&s)));
+    if (warm < 0) warm = (int64_t)period;
+    if (timed < 0) timed = 2 * (int64_t)period;
+    int64_t n = vl_scene_count(&s, 0) + vl_scene_count(&s, 1);
+    double bytes_per = (double)vl_world_size(&s) / (double)n;
+
+    if (!strcmp(c->name, "threads")) {
+        double rate[2];
+        uint64_t hash[2];
+        for (int t = 0; t < 2; t++) {
+            s.threads = t + 1;
+            double v[MAX_REPS];
+            run_result r;
+            for (int k = 0; k < reps; k++) {
+                r = run_once(&s, (uint64_t)warm, (uint64_t)timed);
+                if (r.code != VL_OK) {
+                    printf("threads\tFAILED\t%s\n", r.message);
+                    return 1;
+                }
+                v[k] = r.rate;
+            }
+            rate[t] = bench_median(v, reps);
+            hash[t] = r.hash;
+        }
+        printf("threads\t%lld\t%lld\t%d\t%.3f\t%.4g\t%.4g\t%016llx\t%016llx\t%s\n", (long long)n,
+               (long long)timed, reps, 1e9 / rate[1], rate[0], rate[1],
+               (unsigned long long)hash[0], (unsigned long long)hash[1],
+               hash[0] == hash[1] ? "equal" : "DIFFER");
+        return hash[0] == hash[1] ? 0 : 1;
+    }
+
+    double v[MAX_REPS];
+    run_result r;
+    uint64_t first_hash = 0;
+    int same = 1;
+    for (int k = 0; k < reps; k++) {
+        r = run_once(&s, (uint64_t)warm, (uint64_t)timed);
+        if (r.code != VL_OK) {
+            printf("%s\tFAILED\t%s\n", c->name, r.message);
+            return 1;
+        }
+        v[k] = r.rate;
+        if (k == 0) first_hash = r.hash;
+        else if (r.hash != first_hash) same = 0;
+    }
+    double lo = v[0], hi = v[0];
+    for (int k = 1; k < reps; k++) {
+        if (v[k] < lo) lo = v[k];
+        if (v[k] > hi) hi = v[k];
+    }
+    double med = bench_median(v, reps);
+    /* case N warm timed reps ns/ps ps/s min max rss_MB bytes/particle hash */
+    printf("%s\t%lld\t%lld\t%lld\t%d\t%.3f\t%.4g\t%.4g\t%.4g\t%.1f\t%.0f\t%016llx%s\n", c->name,
+           (long long)n, (long long)warm, (long long)timed, reps, 1e9 / med, med, lo, hi,
+           peak_rss_mb(), bytes_per, (unsigned long long)r.hash, same ? "" : " (hash varied!)");
+    return same ? 0 : 1;
+}

@@ -1,0 +1,102 @@
+#!/bin/sh
+# run.sh -- `make bench`: throughput table, side by side with LAMMPS when installed.
+#
+#   BUILD=build sh tests/bench/run.sh          (make bench sets BUILD)
+#   QUICK=1 ...                                 (shorter protocol everywhere, for a smoke run)
+#   LAMMPS_REPS=3 ...                           (LAMMPS repetitions; 0 skips LAMMPS)
+#
+# Rows (one process per row, so peak RSS is the row's own):
+#   parity        lammps-parity, LAMMPS protocol: 1 period (79,760 steps) untimed, 2 timed, median of 5
+#   fig2          fig2 scene (default contact model), 1 period untimed, 2 timed, median of 5
+#   skipping      parity-full (history + every observable) against the coulomb kernel, the
+#                 frictionless kernel and no observables: 1 period untimed, 1 timed, median of 3
+#   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
+#                 10,000 steps untimed, 10,000 timed (1/4 period in all), median of 3 (1 at 100x)
+#   threads       parity at threads = 1 and 2: hashes must be equal
+# The table goes to stdout and to docs/bench/speed.tsv.
+set -eu
+BUILD=${BUILD:-build}
+BIN="$BUILD/bench/bench_speed"
+HERE=$(cd "$(dirname "$0")" && pwd)
+ROOT=$(cd "$HERE/../.." && pwd)
+OUTDIR="$ROOT/docs/bench"
+LAMMPS_REPS=${LAMMPS_REPS:-3}
+QUICK=${QUICK:-0}
+[ -x "$BIN" ] || { echo "run.sh: $BIN not built (make BUILD=$BUILD bench)" >&2; exit 1; }
+mkdir -p "$OUTDIR"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT INT TERM
+
+P=79760        # lammps-parity steps per vibration period
+F=33333        # fig2 steps per period (dt = 1 us)
+REPS=5; SREPS=3; SW=10000; ST=10000
+if [ "$QUICK" = 1 ]; then
+  P=8000; F=4000; REPS=3; SREPS=1; SW=2000; ST=2000
+  echo "# QUICK=1: shortened protocol (not the LAMMPS protocol)"
+fi
+
+row() { # label args...
+  label=$1; shift
+  printf '  running %-22s %s\n' "$label" "$*" >&2
+  "$BIN" "$@" | sed "s/^[^\t]*/$label/" >>"$TMP/rows"
+}
+
+echo "# vlayer $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?'), $(cc --version | head -1)"
+echo "# machine: $(nproc --all) cores,$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
+echo "# scenes built in C with the numbers of presets/lammps-parity.ini and fig2-segregation.ini"
+: >"$TMP/rows"
+row parity            parity              --reps $REPS --warm $P --timed $((2 * P))
+row fig2              fig2                --reps $REPS --warm $F --timed $((2 * F))
+row parity-full       parity-full         --reps $SREPS --warm $P --timed $P
+row parity-coulomb    parity-coulomb      --reps $SREPS --warm $P --timed $P
+row parity-frictionless parity-frictionless --reps $SREPS --warm $P --timed $P
+row parity-noobs      parity-noobs        --reps $SREPS --warm $P --timed $P
+row scale-1x          parity --scale 1    --reps $SREPS --warm $SW --timed $ST
+row scale-10x         parity --scale 10   --reps $SREPS --warm $SW --timed $ST
+row scale-100x        parity --scale 100  --reps 1      --warm $SW --timed $ST
+
+LAMMPS_RATE=""
+if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
+  printf '  running %-22s REPS=%s (1 period untimed, 2 timed)\n' lammps "$LAMMPS_REPS" >&2
+  if [ "$QUICK" = 1 ]; then
+    echo "# QUICK=1: LAMMPS still runs its own full protocol"
+  fi
+  REPS=$LAMMPS_REPS bash /work/shared/peers/lammps/run.sh >"$TMP/lammps" 2>&1 || true
+  LAMMPS_RATE=$(tail -1 "$TMP/lammps" | awk '/particle-steps\/s/ {print $1}')
+  sed 's/^/# lammps: /' "$TMP/lammps" | grep -v '^# lammps: # lammps' || true
+fi
+"$BIN" threads --reps $SREPS --warm $SW --timed $ST >"$TMP/threads" || true
+
+{
+  printf '# %-20s %8s %8s %9s %4s %9s %11s %21s %8s %6s %s\n' case N warm timed reps \
+    ns/p-step p-steps/s "min..max p-steps/s" RSS_MB B/part hash
+  awk -F'\t' '$2 == "FAILED" {print "  " $0; next}
+    {printf "  %-20s %8s %8s %9s %4s %9s %11s %10s..%-10s %8s %6s %s\n", $1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12}' \
+    "$TMP/rows"
+  echo
+  awk -F'\t' -v lr="$LAMMPS_RATE" '
+    $1 == "parity" { p = $7 } $1 == "parity-full" { full = $6 }
+    $1 == "parity-coulomb" { cou = $6 } $1 == "parity-frictionless" { fr = $6 } $1 == "parity-noobs" { no = $6 }
+    $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $10 }
+    END {
+      if (lr != "") printf "  LAMMPS 1 core (same run): %.4g particle-steps/s; vlayer/LAMMPS = %.2f\n", lr, p / lr
+      else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
+      if (full > 0) printf "  skipping (time relative to parity-full): coulomb %.2f, frictionless %.2f, no observables %.2f\n", cou / full, fr / full, no / full
+      if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x): 10x %.2f, 100x %.2f (bound 1.5)\n", s10 / s1, s100 / s1
+      if (n100 > 0) printf "  memory at 100x: peak RSS %.0f bytes per particle (bound 1024)\n", rss100 * 1048576 / n100
+    }' "$TMP/rows"
+  awk -F'\t' '$2 == "FAILED" {print "  threads: FAILED " $3; next}
+    {printf "  threads: hash at 1 thread %s, at 2 threads %s: %s; rate 1 thread %s, 2 threads %s p-steps/s (%.2fx)\n", $8, $9, $10, $6, $7, $7 / $6}' \
+    "$TMP/threads"
+  if [ -n "$LAMMPS_RATE" ]; then
+    awk -F'\t' -v lr="$LAMMPS_RATE" '{printf "  2 threads / LAMMPS 1 core = %.2f\n", $7 / lr}' "$TMP/threads"
+  fi
+} | tee "$TMP/table"
+{
+  echo "# make bench, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc --all) cores,$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
+  echo "# columns: case N warm_steps timed_steps reps ns_per_particle_step particle_steps_per_s min max peak_rss_MB bytes_per_particle hash"
+  cat "$TMP/rows"
+  [ -n "$LAMMPS_RATE" ] && echo "lammps	3432	79760	159520	$LAMMPS_REPS		$LAMMPS_RATE"
+  sed 's/^/# /' "$TMP/threads"
+} >"$OUTDIR/speed.tsv"
+echo "# written: docs/bench/speed.tsv"
