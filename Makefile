@@ -11,7 +11,7 @@
 BUILD   ?= build
 PREFIX  ?= /usr/local
 CC      ?= cc
-OPT     ?= -O2
+OPT     ?= -O3
 CFLAGS  ?=
 LDFLAGS ?=
 

@@ -59,6 +59,7 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
             cap_tangential(ft, l->mu * fabs(fn));
         } else {
             double *xi = &a->plate_xi[6 * i + 3 * plate];
+            a->plate_touch[i] |= (uint8_t)(1u << plate);
             /* the spring advances with the half-step velocity, like x */
             double vhx = a->vx[i] + a->wy[i] * rz, vhy = a->vy[i] - a->wx[i] * rz;
             xi[0] += vhx * w->dt;
@@ -117,16 +118,18 @@ ALWAYS_INLINE vl_code forces_body(vl_world *w, const int FRIC, const bool PRED, 
         if (db > 0.0) {
             if (!(z > zb)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z below the bottom plate", z, zb);
             plate_contact(w, i, VL_PLATE_BOTTOM, db, vzb, vdx, vdy, vdz, wdx, wdy, FRIC, acc);
-        } else if (FRIC == FRIC_HISTORY) {
+        } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 1u)) {
             double *xi = &a->plate_xi[6 * i];
             xi[0] = xi[1] = xi[2] = 0.0;
+            a->plate_touch[i] &= (uint8_t)~1u;
         }
         if (dt_ > 0.0) {
             if (!(z < zt)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z above the top plate", z, zt);
             plate_contact(w, i, VL_PLATE_TOP, dt_, vzb, vdx, vdy, vdz, wdx, wdy, FRIC, acc);
-        } else if (FRIC == FRIC_HISTORY) {
+        } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 2u)) {
             double *xi = &a->plate_xi[6 * i + 3];
             xi[0] = xi[1] = xi[2] = 0.0;
+            a->plate_touch[i] &= (uint8_t)~2u;
         }
     }
     const double drag = w->param[VL_PARAM_DRAG_FORCE];
@@ -156,9 +159,10 @@ ALWAYS_INLINE vl_code forces_body(vl_world *w, const int FRIC, const bool PRED, 
             const double rj = a->radius[j], rsum = ri + rj;
             const double r2 = dx * dx + dy * dy + dz * dz;
             if (r2 >= rsum * rsum) {
-                if (FRIC == FRIC_HISTORY) {
+                if (FRIC == FRIC_HISTORY && a->pair_touch[p]) {
                     double *xi = &a->pair_xi[3 * (size_t)p];
                     xi[0] = xi[1] = xi[2] = 0.0;
+                    a->pair_touch[p] = 0;
                 }
                 continue;
             }
@@ -192,6 +196,7 @@ ALWAYS_INLINE vl_code forces_body(vl_world *w, const int FRIC, const bool PRED, 
                     cap_tangential(ft, l->mu * fabs(fn));
                 } else {
                     double *xi = &a->pair_xi[3 * (size_t)p];
+                    a->pair_touch[p] = 1;
                     /* keep the spring in the tangent plane, length preserved */
                     double xn = xi[0] * nx + xi[1] * ny + xi[2] * nz;
                     double old2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];

@@ -56,6 +56,8 @@ typedef struct vl_arrays {
     uint32_t *pair_j;       /* [pair_cap] */
     int8_t *pair_sx, *pair_sy; /* periodic shift of j, in box lengths */
     double *pair_xi;        /* history: 3 per pair [m] */
+    uint8_t *pair_touch;    /* history: 1 while the pair's spring is nonzero */
+    uint8_t *plate_touch;   /* history: bit 0 bottom, bit 1 top plate spring nonzero */
     /* springs of the pairs in contact before a rebuild, by old slots, ascending */
     struct vl_old_contact *old;
     /* cells and reordering scratch */
@@ -141,6 +143,17 @@ size_t vl__obs_size(const vl_scene *s);
 void vl__obs_init(vl_world *w);
 void vl__obs_sample(vl_world *w);     /* called after a step when a sample is due */
 uint64_t vl__obs_hash(const vl_world *w, uint64_t h);
+/* Adds the pair counts of projected distances (minimum image, points inside
+ * the box) into hist[k], bin k = [k bin, (k+1) bin); same: a and b are one set. */
+void vl__gr_count(const double *xa, const double *ya, size_t na, const double *xb,
+                  const double *yb, size_t nb, bool same, double lx, double ly, double bin,
+                  size_t nbins, double *hist);
+/* Ideal-gas expectation of the count in bin k (pair density times ring area). */
+double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double bin, size_t k);
+/* The depletion fit on given bins: ln G = c1 V_ov(r), 2 rl < r < 2 rl + 2 rs. */
+vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err, size_t n,
+                          double rl, double rs, int *points, double *c1, double *c1_err,
+                          double *chi2_dof);
 
 /* xoshiro256** seeded by splitmix64: small, fast, state is 4 words we hash. */
 void vl__rng_seed(uint64_t s[4], uint64_t seed);

@@ -72,6 +72,7 @@ static void sort_by_cell(vl_world *w)
     PERMUTE(a->radius, double, 1); PERMUTE(a->mass, double, 1);
     PERMUTE(a->inv_mass, double, 1); PERMUTE(a->inv_inertia, double, 1);
     PERMUTE(a->plate_xi, double, 6);
+    PERMUTE(a->plate_touch, uint8_t, 1);
     PERMUTE(a->id, uint32_t, 1); PERMUTE(a->species, uint8_t, 1);
     PERMUTE(a->image_x, int32_t, 1); PERMUTE(a->image_y, int32_t, 1);
     for (size_t i = 0; i < n; i++) a->cell_of[i] = cell_index(w, a->x[i], a->y[i]);
@@ -100,8 +101,8 @@ void vl__rebuild(vl_world *w)
                       rows and their partners ascend, so the list is sorted */
         for (size_t i = 0; i < n && w->n_pairs > 0; i++)
             for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+                if (!a->pair_touch[p]) continue;
                 const double *x = &a->pair_xi[3 * (size_t)p];
-                if (x[0] == 0.0 && x[1] == 0.0 && x[2] == 0.0) continue;
                 if (n_old == w->old_cap) {
                     vl__fail(w, VL_ERR_OVERFLOW, i, a->pair_j[p], "contact history table",
                              (double)n_old, (double)w->old_cap);
@@ -178,6 +179,7 @@ void vl__rebuild(vl_world *w)
                 double *x = &a->pair_xi[3 * (size_t)p];
                 if (h) { x[0] = sgn * h[0]; x[1] = sgn * h[1]; x[2] = sgn * h[2]; }
                 else { x[0] = x[1] = x[2] = 0.0; }
+                a->pair_touch[p] = h != NULL;
             }
     }
     memcpy(a->x0, a->x, n * sizeof(double));

@@ -97,6 +97,8 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
     if (history) {
         TAKE(a.pair_xi, 3 * cap, double);
+        TAKE(a.pair_touch, cap, uint8_t);
+        TAKE(a.plate_touch, n, uint8_t);
         TAKE(a.old, history_capacity(cap), vl_old_contact);
     }
     TAKE(a.cell_start, ncell + 1, uint32_t); TAKE(a.cell_of, n, uint32_t);
@@ -364,62 +366,108 @@ void vl_world_destroy(vl_world *w)
 
 /* -------------------------------------------------------------------- step */
 
+/* The loops over spheres take their arrays as restrict parameters: that is
+ * what lets the compiler vectorise them (restrict on locals is not used). */
+
+/* v += (dt/2) f / m over one set of three components. */
+static void kick3(size_t n, double h, double *restrict vx, double *restrict vy,
+                  double *restrict vz, const double *restrict fx, const double *restrict fy,
+                  const double *restrict fz, const double *restrict inv_m)
+{
+    for (size_t i = 0; i < n; i++) {
+        double s = h * inv_m[i];
+        vx[i] += s * fx[i];
+        vy[i] += s * fy[i];
+        vz[i] += s * fz[i];
+    }
+}
+
 /* Half kick of velocities (and spins) by the current forces. */
 static void kick(vl_world *w, bool spin)
 {
     vl_arrays *a = &w->a;
     const double h = 0.5 * w->dt;
-    const size_t n = w->n;
-    for (size_t i = 0; i < n; i++) {
-        double s = h * a->inv_mass[i];
-        a->vx[i] += s * a->fx[i];
-        a->vy[i] += s * a->fy[i];
-        a->vz[i] += s * a->fz[i];
-    }
-    if (spin)
-        for (size_t i = 0; i < n; i++) {
-            double s = h * a->inv_inertia[i];
-            a->wx[i] += s * a->tx[i];
-            a->wy[i] += s * a->ty[i];
-            a->wz[i] += s * a->tz[i];
-        }
+    kick3(w->n, h, a->vx, a->vy, a->vz, a->fx, a->fy, a->fz, a->inv_mass);
+    if (spin) kick3(w->n, h, a->wx, a->wy, a->wz, a->tx, a->ty, a->tz, a->inv_inertia);
 }
 
-/* Drift positions by dt; checks the move against the health limit and the
- * displacement since the last rebuild against half the skin. */
-static bool drift(vl_world *w)
+/* Two half kicks in one pass: the same two roundings as two passes. */
+static void kick3_twice(size_t n, double h, double *restrict vx, double *restrict vy,
+                        double *restrict vz, const double *restrict fx, const double *restrict fy,
+                        const double *restrict fz, const double *restrict inv_m)
+{
+    for (size_t i = 0; i < n; i++) {
+        double s = h * inv_m[i];
+        double ux = vx[i] + s * fx[i], uy = vy[i] + s * fy[i], uz = vz[i] + s * fz[i];
+        vx[i] = ux + s * fx[i];
+        vy[i] = uy + s * fy[i];
+        vz[i] = uz + s * fz[i];
+    }
+}
+
+/* Drift by dt. Returns bit 0: some move above the health limit (or NaN);
+ * bit 1: some displacement since the last rebuild above half the skin. */
+static int drift3(size_t n, double dt, double lim2, double half_skin2, double *restrict x,
+                  double *restrict y, double *restrict z, const double *restrict vx,
+                  const double *restrict vy, const double *restrict vz,
+                  const double *restrict x0, const double *restrict y0,
+                  const double *restrict z0)
+{
+    /* counts kept as doubles (exact below 2^53): that form vectorises */
+    double fast = 0.0, moved = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double dx = dt * vx[i], dy = dt * vy[i], dz = dt * vz[i];
+        fast += dx * dx + dy * dy + dz * dz <= lim2 ? 0.0 : 1.0; /* NaN counts too */
+        double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
+        x[i] = nx;
+        y[i] = ny;
+        z[i] = nz;
+        double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
+        moved += ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : 0.0;
+    }
+    return (fast != 0.0) | ((moved != 0.0) << 1);
+}
+
+/* Opening half kick (with `closing`, also the previous step's closing half
+ * kick) and drift by dt. */
+static void kick_drift(vl_world *w, bool spin, bool closing, bool *too_fast, bool *rebuild)
+{
+    vl_arrays *a = &w->a;
+    const double h = 0.5 * w->dt;
+    const size_t n = w->n;
+    if (closing) {
+        kick3_twice(n, h, a->vx, a->vy, a->vz, a->fx, a->fy, a->fz, a->inv_mass);
+        if (spin) kick3_twice(n, h, a->wx, a->wy, a->wz, a->tx, a->ty, a->tz, a->inv_inertia);
+    } else {
+        kick(w, spin);
+    }
+    int f = drift3(n, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin, a->x, a->y,
+                   a->z, a->vx, a->vy, a->vz, a->x0, a->y0, a->z0);
+    *too_fast = (f & 1) != 0;
+    *rebuild = (f & 2) != 0;
+}
+
+/* After a too-fast move: undo the drift so the state stays finite, and name
+ * the fastest sphere. */
+static void fail_too_fast(vl_world *w)
 {
     vl_arrays *a = &w->a;
     const double dt = w->dt;
-    const double lim2 = w->step_limit * w->step_limit;
-    const double half_skin2 = 0.25 * w->skin * w->skin;
-    double worst = 0.0, moved = 0.0;
-    size_t worst_i = 0;
-    const size_t n = w->n;
-    for (size_t i = 0; i < n; i++) {
-        double dx = dt * a->vx[i], dy = dt * a->vy[i], dz = dt * a->vz[i];
-        double d2 = dx * dx + dy * dy + dz * dz;
-        if (!(d2 <= worst)) { worst = d2; worst_i = i; } /* NaN lands here too */
-        a->x[i] += dx;
-        a->y[i] += dy;
-        a->z[i] += dz;
-        double ex = a->x[i] - a->x0[i], ey = a->y[i] - a->y0[i], ez = a->z[i] - a->z0[i];
-        double e2 = ex * ex + ey * ey + ez * ez;
-        if (e2 > moved) moved = e2;
-    }
-    if (!(worst <= lim2)) {
-        double v = sqrt(a->vx[worst_i] * a->vx[worst_i] + a->vy[worst_i] * a->vy[worst_i] +
-                        a->vz[worst_i] * a->vz[worst_i]);
-        /* undo the move so the state stays finite and reportable */
-        for (size_t i = 0; i < n; i++) {
-            a->x[i] -= dt * a->vx[i];
-            a->y[i] -= dt * a->vy[i];
-            a->z[i] -= dt * a->vz[i];
+    double worst = -1.0;
+    size_t wi = 0;
+    for (size_t i = 0; i < w->n; i++) {
+        a->x[i] -= dt * a->vx[i];
+        a->y[i] -= dt * a->vy[i];
+        a->z[i] -= dt * a->vz[i];
+        double v2 = a->vx[i] * a->vx[i] + a->vy[i] * a->vy[i] + a->vz[i] * a->vz[i];
+        if (!(v2 <= worst)) { worst = v2; wi = i; }
+        if (!isfinite(a->x[i]) || !isfinite(a->y[i]) || !isfinite(a->z[i]) || !isfinite(v2)) {
+            /* not recoverable: put the sphere back where the last rebuild saw it */
+            a->x[i] = a->x0[i]; a->y[i] = a->y0[i]; a->z[i] = a->z0[i];
+            a->vx[i] = a->vy[i] = a->vz[i] = 0.0;
         }
-        vl__fail(w, VL_ERR_NUMERIC, worst_i, -1, "speed", v, w->step_limit / dt);
-        return false;
     }
-    return moved > half_skin2;
+    vl__fail(w, VL_ERR_NUMERIC, wi, -1, "speed", sqrt(worst), w->step_limit / dt);
 }
 
 static void predict(vl_world *w, bool spin)
@@ -454,20 +502,29 @@ vl_code vl_world_step(vl_world *w, uint64_t nsteps)
     if (w->status.code != VL_OK) return w->status.code;
     const bool spin = w->a.tx != NULL;
     const bool pred = w->a.px != NULL;
+    bool pending = false; /* the closing half kick of the previous step is due */
     for (uint64_t k = 0; k < nsteps; k++) {
-        kick(w, spin);
-        bool rebuild = drift(w);
-        if (w->status.code != VL_OK) return w->status.code;
-        w->step++;
-        if (pred) {
-            /* predicted v(t+dt) = v(t+dt/2) + dt/2 a(t) */
-            predict(w, spin);
+        bool too_fast, rebuild;
+        kick_drift(w, spin, pending, &too_fast, &rebuild);
+        pending = false;
+        if (too_fast) {
+            fail_too_fast(w);
+            return w->status.code;
         }
+        w->step++;
+        if (pred) predict(w, spin); /* v(t+dt) ~ v(t+dt/2) + dt/2 a(t) */
         if (rebuild || w->need_rebuild) vl__rebuild(w);
         vl_code c = vl__forces(w);
-        if (c != VL_OK) return c;
-        kick(w, spin);
-        if (sample_due(w)) vl__obs_sample(w);
+        if (c != VL_OK) {
+            kick(w, spin);
+            return c;
+        }
+        if (k + 1 == nsteps || sample_due(w)) {
+            kick(w, spin);
+            if (sample_due(w)) vl__obs_sample(w);
+        } else {
+            pending = true;
+        }
     }
     return VL_OK;
 }
@@ -549,7 +606,10 @@ vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double p[3], const
         if (p) { a->x[i] = p[0]; a->y[i] = p[1]; a->z[i] = p[2]; }
         if (v) { a->vx[i] = v[0]; a->vy[i] = v[1]; a->vz[i] = v[2]; }
         if (om) { a->wx[i] = om[0]; a->wy[i] = om[1]; a->wz[i] = om[2]; }
-        if (a->plate_xi) memset(&a->plate_xi[6 * i], 0, 6 * sizeof(double));
+        if (a->plate_xi) {
+            memset(&a->plate_xi[6 * i], 0, 6 * sizeof(double));
+            a->plate_touch[i] = 0;
+        }
         vl__rebuild(w);
         return vl__forces(w);
     }
