@@ -62,6 +62,9 @@ vl_scene vl_scene_default(void)
     s.measure.vdist_bins = 61;
     s.measure.vdist_range = 5.0;
     s.measure.msd_points = 1000;
+    s.measure.block_samples = 20;
+    s.measure.series_points = 2000;
+    s.measure.fit_after_s = 0.0;
     s.measure.sample_every = 100;
     return s;
 }
@@ -271,6 +274,18 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
     if (m->msd_points < 2 || m->msd_points > 10000000)
         return fail(msg, len, "measure.msd_points = %d is out of range: allowed [2, 10000000]",
                     m->msd_points);
+    if (m->block_samples < 1 || m->block_samples > 1000000)
+        return fail(msg, len, "measure.block_samples = %d is out of range: allowed [1, 1000000]",
+                    m->block_samples);
+    if (m->series_points < 2 || m->series_points > 10000000)
+        return fail(msg, len, "measure.series_points = %d is out of range: allowed [2, 10000000]",
+                    m->series_points);
+    RANGE("measure.fit_after", m->fit_after_s, 0.0, 1e9, 0, "s");
+    if (m->depletion_fit && s->n_species >= 2 &&
+        2.0 * s->species[1].radius_m / m->gr_bin_m > VL_OBS_FIT_MAX_POINTS)
+        return fail(msg, len, "measure.gr_bin = %g m gives more than %d bins in the depletion-fit "
+                    "window 2 r_s: allowed gr_bin >= %g m", m->gr_bin_m, VL_OBS_FIT_MAX_POINTS,
+                    2.0 * s->species[1].radius_m / VL_OBS_FIT_MAX_POINTS);
     if (m->sample_every < 1)
         return fail(msg, len, "measure.sample_every = %lld is out of range: allowed >= 1",
                     (long long)m->sample_every);
@@ -330,5 +345,6 @@ uint64_t vl_scene_hash(const vl_scene *s)
     HF(h, m->vdist); HF(h, m->vdist_bins); HF(h, m->vdist_range); HF(h, m->pressure);
     HF(h, m->depletion_fit); HF(h, m->msd); HF(h, m->msd_points); HF(h, m->segregation);
     HF(h, m->energy); HF(h, m->sample_every); HF(h, m->drag_force_N); HF(h, m->drag_count);
+    HF(h, m->block_samples); HF(h, m->series_points); HF(h, m->fit_after_s);
     return h;
 }

@@ -100,12 +100,17 @@ typedef struct vl_measure {
     int pressure;            /* 1: in-plane virial pressure, total and small */
     int depletion_fit;       /* 1: fit ln G_LL = (P/T) V_ov (needs gr, pressure) */
     int msd;                 /* 1: unwrapped mean-squared displacement of large spheres */
-    int msd_points;          /* capacity of the MSD / drag time series */
+    int msd_points;          /* MSD / drag lags kept: 1..msd_points samples [1] */
     int segregation;         /* 1: largest-cluster fraction and neighbour count */
     int energy;              /* 1: energy balance (kinetic, potential, work, dissipation) */
     int64_t sample_every;    /* steps between samples [steps] */
     double drag_force_N;     /* constant force along +x on tagged large spheres [N] */
     int64_t drag_count;      /* number of tagged large spheres (first ids of species 0) */
+    int block_samples;       /* samples per block for the error bars (block averages) [1] */
+    int series_points;       /* capacity of the time series; when full, every other point
+                                is dropped and the spacing doubles [1] */
+    double fit_after_s;      /* D and v_term are fitted over lags >= this [s];
+                                0: over the later half of the lags */
 } vl_measure;
 
 typedef struct vl_scene {
@@ -284,6 +289,166 @@ vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double pos_m[3],
 /* Energy of the current state [J]: kinetic (translation + rotation) and
  * gravitational potential (z measured from 0). */
 void vl_world_energy(const vl_world *w, double *kinetic_J, double *potential_J);
+
+/* ------------------------------------------------------------- observables
+ *
+ * Accumulated inside vl_world_step at every step n with n % sample_every == 0
+ * and n dt >= warmup, for the observables the scene's `measure` turns on;
+ * read at any time with the pull functions below, which compute from the
+ * accumulators and allocate nothing. An observable that is off has no
+ * workspace and costs nothing per step; its pull returns VL_ERR_INPUT.
+ * Accumulators are part of the world block: a snapshot resumes them exactly.
+ *
+ * Error bars: samples are grouped in blocks of `block_samples`; an error is
+ * the standard error of the mean from the spread of the block means (NaN
+ * until two blocks are complete). Choose blocks longer than the correlation
+ * time of the quantity, or the errors come out too small.
+ *
+ * Species 0 is "large" (L), species 1 "small" (s). */
+
+#define VL_OBS_FIT_MAX_POINTS 1000 /* G(r) bins the depletion-fit window may hold */
+
+/* A mean and its standard error (same unit). */
+typedef struct vl_obs_value {
+    double mean;
+    double err;  /* NaN when fewer than two blocks are complete */
+} vl_obs_value;
+
+/* "Clear statistics": forgets every accumulated sample (G, T, P, vdist, MSD
+ * origins, series, energy baseline). The state of the spheres is untouched. */
+void vl_obs_reset(vl_world *w);
+/* Samples taken since init or the last reset. */
+uint64_t vl_obs_samples(const vl_world *w);
+
+/* ---- G(r): pair correlation of the projected (x, y) centres, normalised by
+ * the ring area 2 pi r dr and the pair density, so G = 1 for an ideal gas.
+ * Bins have width gr_bin from 0 to gr_rmax. Pairs (a, b) present: LL = (0,0);
+ * LL+Ls adds (0,1); all adds every a <= b. */
+size_t vl_obs_gr_bins(const vl_world *w);             /* 0 when G(r) is off */
+/* Fills n = vl_obs_gr_bins() entries: bin centre r [m], G [1], its error [1].
+ * Any output pointer may be NULL. VL_ERR_INPUT when the pair is not measured. */
+vl_code vl_obs_get_gr(const vl_world *w, int a, int b, double *r_m, double *G, double *G_err, size_t n);
+
+/* ---- Granular temperatures of one species (lab frame). */
+typedef struct vl_obs_temperature {
+    vl_obs_value T_J;   /* horizontal: m <v_x^2> averaged over x and y [J] */
+    vl_obs_value Tz_J;  /* vertical: m <v_z^2>, lab-frame velocities [J] */
+} vl_obs_temperature;
+vl_code vl_obs_get_temperature(const vl_world *w, int species, vl_obs_temperature *out);
+
+/* ---- Horizontal velocity distribution of one species: v_x and v_y of every
+ * sphere, each sample scaled by that sample's v0 = sqrt(<v_x^2>) (so the
+ * scaled variable c has unit variance), histogrammed over
+ * [-vdist_range, vdist_range] in vdist_bins bins. */
+typedef struct vl_obs_vdist_info {
+    size_t bins;            /* vdist_bins */
+    double v0_m_s;          /* sqrt(T / m) over all samples [m/s] */
+    vl_obs_value kurtosis;  /* <c^4> / <c^2>^2 [1]; 3 for a Gaussian */
+    double outside;         /* fraction of values beyond the range [1] */
+} vl_obs_vdist_info;
+/* Fills n = bins entries: c [1], the density P(c) [1] (integrates to 1 over
+ * all c), its Poisson error [1] and the unit Gaussian exp(-c^2/2)/sqrt(2 pi).
+ * Any array may be NULL (then n may be 0 and only info is filled). */
+vl_code vl_obs_get_vdist(const vl_world *w, int species, double *c, double *P, double *P_err,
+                     double *gauss, size_t n, vl_obs_vdist_info *info);
+
+/* ---- In-plane virial pressure, V = lx ly gap:
+ * P = (1/2V) < sum m (v_x^2 + v_y^2) + sum_contacts (x_ij F_x + y_ij F_y) >.
+ * Forces from the plates and the drag are external and not in the sum. */
+typedef struct vl_obs_pressure {
+    vl_obs_value P_Pa;        /* all spheres, all contacts [Pa] */
+    vl_obs_value P_small_Pa;  /* small kinetic + small-small contacts [Pa] */
+} vl_obs_pressure;
+vl_code vl_obs_get_pressure(const vl_world *w, vl_obs_pressure *out);
+
+/* ---- Depletion fit: ln G_LL(r) = (P/T) V_ov(r) over 2 r_L < r < 2 r_L + 2 r_s,
+ * V_ov(r) = (4 pi/3) R^3 [1 - 3r/(4R) + r^3/(16 R^3)], R = r_L + r_s;
+ * weighted least squares through the origin (weights G^2/err^2), bins with
+ * G > 0 and a finite error only. T_dep = P_small / (P/T), and with the total
+ * pressure. Errors of T_dep combine those of P and P/T as independent. */
+typedef struct vl_obs_fit {
+    int points;                 /* bins used */
+    double P_over_T_m3;         /* fitted P/T [1/m^3] */
+    double P_over_T_err_m3;     /* its standard error [1/m^3] */
+    double chi2_dof;            /* chi^2 / (points - 1) [1] */
+    vl_obs_value T_dep_J;       /* P_small / (P/T) [J] */
+    vl_obs_value T_dep_total_J; /* P / (P/T) [J] */
+} vl_obs_fit;
+vl_code vl_obs_get_depletion(const vl_world *w, vl_obs_fit *out);
+/* V_ov(r) [m^3] of the fit, for plotting the fitted curve exp((P/T) V_ov). */
+double vl_obs_overlap_volume(double r_m, double r_large_m, double r_small_m);
+
+/* ---- Diffusion and drag. Unwrapped (x, y) of the large spheres, time origins
+ * at every sample, lags of 1..msd_points samples (tau = lag sample_every dt).
+ * msd is per component, ((dx^2) + (dy^2))/2 averaged over spheres and
+ * origins, so msd = 2 D tau in the diffusive regime; the tagged spheres'
+ * mean drift along x at each lag is removed from their dx^2. drift is the
+ * tagged spheres' mean <x(t + tau) - x(t)> [m] (0 without tagged spheres).
+ * On when measure.msd or drag_count > 0. */
+size_t vl_obs_msd_len(const vl_world *w);             /* lags with data so far */
+vl_code vl_obs_get_msd(const vl_world *w, double *tau_s, double *msd_m2, double *drift_m, size_t n);
+typedef struct vl_obs_diffusion {
+    double fit_from_s, fit_to_s; /* lag window of both fits [s] */
+    vl_obs_value D_m2_s;         /* slope of msd / 2 (line with intercept) [m^2/s] */
+    vl_obs_value v_term_m_s;     /* slope of drift [m/s]; NaN without tagged spheres */
+    double F_N;                  /* drag force now [N] */
+    vl_obs_value k_drag_kg_s;    /* F / v_term [kg/s] */
+    vl_obs_value T_FD_J;         /* D F / v_term [J] */
+} vl_obs_diffusion;
+/* The errors are the fits' standard errors from the scatter about the line;
+ * lags share origins, so they understate the true error. */
+vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out);
+
+/* ---- Energy balance since the first sample after init or reset (lab frame).
+ * residual = change of (kinetic + potential) - (work by the plates + work by
+ * the drag + work of the contact forces): the quadrature error of the step. */
+typedef struct vl_obs_energy {
+    double kinetic_J;     /* now: translation + rotation [J] */
+    double potential_J;   /* now: gravity, z from 0 [J] */
+    double elastic_J;     /* now: stored in the contact springs [J] */
+    double work_plates_J; /* done by the plates since the baseline [J] */
+    double work_drag_J;   /* done by the drag force since the baseline [J] */
+    double dissipated_J;  /* lost in contacts since the baseline [J] (>= 0) */
+    double residual_J;    /* integration error since the baseline [J] */
+} vl_obs_energy;
+vl_code vl_obs_get_energy(const vl_world *w, vl_obs_energy *out);
+
+/* ---- Segregation: large spheres are neighbours when their projected centres
+ * are closer than 2 r_L + 2 r_s; clusters are connected sets of neighbours. */
+typedef struct vl_obs_segregation {
+    double fraction;             /* last sample: largest cluster / N_L [1] */
+    double neighbours;           /* last sample: mean L-L neighbours per large sphere [1] */
+    vl_obs_value fraction_avg;   /* over samples [1] */
+    vl_obs_value neighbours_avg; /* over samples [1] */
+} vl_obs_segregation;
+vl_code vl_obs_get_segregation(const vl_world *w, vl_obs_segregation *out);
+
+/* ---- Time series, one row per kept sample (at most series_points; when full
+ * every other row is dropped and the spacing doubles). Columns of the
+ * observables that are off hold NaN. Instantaneous values of one sample. */
+typedef enum vl_obs_col {
+    VL_COL_TIME = 0,      /* t [s] */
+    VL_COL_T_LARGE,       /* horizontal T of the large spheres [J] */
+    VL_COL_T_SMALL,       /* [J] */
+    VL_COL_TZ_LARGE,      /* vertical T [J] */
+    VL_COL_TZ_SMALL,      /* [J] */
+    VL_COL_P,             /* virial pressure [Pa] */
+    VL_COL_P_SMALL,       /* [Pa] */
+    VL_COL_SEG_FRACTION,  /* largest-cluster fraction [1] */
+    VL_COL_SEG_NEIGHBOURS,/* mean L-L neighbours [1] */
+    VL_COL_E_KINETIC,     /* [J] */
+    VL_COL_E_POTENTIAL,   /* [J] */
+    VL_COL_E_ELASTIC,     /* [J] */
+    VL_COL_W_PLATES,      /* since the baseline [J] */
+    VL_COL_DISSIPATED,    /* since the baseline [J] */
+    VL_COL_RESIDUAL,      /* since the baseline [J] */
+    VL_COL_COUNT
+} vl_obs_col;
+/* Column name with its unit, e.g. "T_large_J": for table headers. */
+const char *vl_obs_col_name(vl_obs_col col);
+size_t vl_obs_series_len(const vl_world *w);
+/* Copies min(n, len) values of one column; returns how many. */
+size_t vl_obs_get_series(const vl_world *w, vl_obs_col col, double *out, size_t n);
 
 #ifdef __cplusplus
 }

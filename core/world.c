@@ -514,6 +514,8 @@ vl_code vl_world_step(vl_world *w, uint64_t nsteps)
         w->step++;
         if (pred) predict(w, spin); /* v(t+dt) ~ v(t+dt/2) + dt/2 a(t) */
         if (rebuild || w->need_rebuild) vl__rebuild(w);
+        /* contact sums: every step for the energy balance, sample steps for P */
+        w->accumulate = w->scene.measure.energy || (w->scene.measure.pressure && sample_due(w));
         vl_code c = vl__forces(w);
         if (c != VL_OK) {
             kick(w, spin);
