@@ -4,6 +4,11 @@
  * come out the same in both (-ffp-contract=off, no -ffast-math, a fixed
  * summation order). When a deliberate change of the physics or of the hash
  * changes it, the test prints the observed value: copy it here on purpose.
+ * Two goldens: vl_world_hash (the whole state, including contact-table
+ * bookkeeping and the scene hash, so it also moves when those change their
+ * form) and a hash of the trajectory alone computed here (unwrapped
+ * positions, velocities and spins in id order), which moves only when the
+ * physics' bits do: if only the first differs, the dynamics is unchanged.
  *
  * Scene of the hash tests: a 40 mm box of the paper's layer (rho_s = 0.080,
  * rho_L = 0.132: about 170 spheres) with friction, the history tangential
@@ -16,8 +21,28 @@
 #define VT_RUN_STEPS 10000
 #define VT_SNAP_STEP 5000
 #define VT_GOLDEN_STEPS 2000
-#define VT_GOLDEN_HASH 0x96cd2ef4b017a02bull /* vl_world_hash after VT_GOLDEN_STEPS, seed 7 */
+#define VT_GOLDEN_HASH 0x9a789fc255351b06ull /* vl_world_hash after VT_GOLDEN_STEPS, seed 7 */
+#define VT_GOLDEN_STATE 0x78c8a660ea3ad961ull /* trajectory_hash after VT_GOLDEN_STEPS, seed 7 */
 #define VT_GOLDEN_SEED 7
+
+/* FNV-1a over unwrapped positions, velocities and spins, in id order. */
+static uint64_t trajectory_hash(const vl_world *w)
+{
+    const vl_scene *s = vl_world_scene(w);
+    vl_particles p = vl_world_particles(w);
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (uint32_t id = 0; id < p.n; id++) {
+        size_t i = vt_slot(w, id);
+        double v[9] = { p.x[i] + p.image_x[i] * s->lx_m, p.y[i] + p.image_y[i] * s->ly_m, p.z[i],
+                        p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i] };
+        const unsigned char *c = (const unsigned char *)v;
+        for (size_t b = 0; b < sizeof v; b++) {
+            h ^= c[b];
+            h *= 0x100000001b3ull;
+        }
+    }
+    return h;
+}
 
 static vl_scene det_scene(uint64_t seed)
 {
@@ -111,13 +136,23 @@ static void test_golden_hash_of_small_scene(void **state)
 {
     (void)state;
     vl_scene s = det_scene(VT_GOLDEN_SEED);
-    uint64_t h = run_hash(&s, VT_GOLDEN_STEPS);
+    vt_world t = vt_world_must(&s);
+    assert_int_equal(vl_world_step(t.w, VT_GOLDEN_STEPS), VL_OK);
+    uint64_t h = vl_world_hash(t.w), traj = trajectory_hash(t.w);
+    vt_world_free(&t);
+    if (traj != VT_GOLDEN_STATE)
+        printf("  golden trajectory differs: observed 0x%016llxull after %d steps (seed %d), "
+               "expected 0x%016llxull: the physics' bits changed. If that is deliberate, set "
+               "VT_GOLDEN_STATE to the observed value.\n",
+               (unsigned long long)traj, VT_GOLDEN_STEPS, VT_GOLDEN_SEED,
+               (unsigned long long)VT_GOLDEN_STATE);
     if (h != VT_GOLDEN_HASH)
         printf("  golden hash differs: observed 0x%016llxull after %d steps (seed %d), expected "
                "0x%016llxull. If the change of the physics is deliberate, set VT_GOLDEN_HASH "
                "to the observed value.\n",
                (unsigned long long)h, VT_GOLDEN_STEPS, VT_GOLDEN_SEED,
                (unsigned long long)VT_GOLDEN_HASH);
+    assert_true(traj == VT_GOLDEN_STATE);
     assert_true(h == VT_GOLDEN_HASH);
 }
 
