@@ -348,19 +348,18 @@ static void draw_side(const tui_app *a, int y, int x, int h, int w)
     canvas_blit(c, y + 1, x + 1);
 }
 
-/* Overlap volume of the two exclusion spheres, the paper's Eq. 2 [m^3]. */
-static double overlap_volume(double r, double R)
-{
-    if (r >= 2.0 * R) return 0.0;
-    return 4.0 * M_PI / 3.0 * R * R * R * (1.0 - 3.0 * r / (4.0 * R) + r * r * r / (16.0 * R * R * R));
-}
-
 static void draw_gr(const tui_app *a, const tui_obs *o, int y, int x, int h, int w)
 {
     const vl_scene *s = vl_world_scene(a->w);
     double rl = s->species[0].radius_m, rs = s->n_species > 1 ? s->species[1].radius_m : 0.0;
     double rmark = 2.0 * rl + 2.0 * rs; /* end of the depletion range [m] */
-    frame(y, x, h, w, "G_LL(r)  fit  | 2r_L+2r_s");
+    char title[96];
+    if (o->have_fit)
+        snprintf(title, sizeof title, "G_LL(r)  fit: %d bins, chi2/dof %.2g  | 2r_L+2r_s",
+                 o->fit_points, o->fit_chi2_dof);
+    else
+        snprintf(title, sizeof title, "G_LL(r)  | 2r_L+2r_s");
+    frame(y, x, h, w, title);
     int iy = y + 1, ix = x + 1, ih = h - 2, iw = w - 2;
     if (ih < 3 || iw < STANDARD_LABEL_COLS + 4) return;
     if (!o->have_gr || o->gr_n < 2) {
@@ -375,7 +374,7 @@ static void draw_gr(const tui_app *a, const tui_obs *o, int y, int x, int h, int
     double gmax = GR_YMIN_TOP;
     for (size_t i = 0; i < o->gr_n; i++)
         if (o->gr_r[i] >= r0 && isfinite(o->gr_g[i])) gmax = fmax(gmax, o->gr_g[i] * GR_HEADROOM);
-    if (o->have_fit) gmax = fmax(gmax, exp(o->p_over_t * overlap_volume(2.0 * rl, rl + rs)) * GR_HEADROOM);
+    if (o->have_fit) gmax = fmax(gmax, exp(o->p_over_t * vl_obs_overlap_volume(2.0 * rl, rl, rs)) * GR_HEADROOM);
 
     canvas *c = canvas_get(&g_plot, iw - STANDARD_LABEL_COLS, ih - 1);
     if (!c) return;
@@ -396,7 +395,7 @@ static void draw_gr(const tui_app *a, const tui_obs *o, int y, int x, int h, int
         int fx = -1, fy = -1;
         for (int px = PX(2.0 * rl); px <= PX(rmark); px++) {
             double r = r0 + (double)px / (c->dw - 1) * (r1 - r0);
-            double g = exp(o->p_over_t * overlap_volume(r, rl + rs));
+            double g = exp(o->p_over_t * vl_obs_overlap_volume(r, rl, rs));
             int py = PY(fmin(g, gmax));
             if (fx >= 0) line(c, fx, fy, px, py, R_FIT);
             fx = px;
@@ -420,7 +419,9 @@ static void draw_gr(const tui_app *a, const tui_obs *o, int y, int x, int h, int
 static void draw_temps(const tui_app *a, const tui_obs *o, int y, int x, int h, int w)
 {
     (void)a;
-    frame(y, x, h, w, "temperatures (k_B = 1)");
+    char title[64];
+    snprintf(title, sizeof title, "temperatures (k_B = 1)  %llu samples", (unsigned long long)o->samples);
+    frame(y, x, h, w, title);
     char b[96];
     int r = y + 1, c = x + 2, cw = w - 4;
     if (o->have_T) {

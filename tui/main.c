@@ -245,21 +245,6 @@ static uint64_t run_frame(tui_app *a, double frame_start, double *step_rate)
     return vl_world_steps(a->w) - before;
 }
 
-static void trace_append(tui_app *a, double t, double v)
-{
-    if (a->trace_n > 0 && t <= a->trace_t[a->trace_n - 1]) return;
-    if (a->trace_n == TUI_TRACE_CAP) { /* keep the whole history at half the resolution */
-        for (int i = 0; i < TUI_TRACE_CAP / 2; i++) {
-            a->trace_t[i] = a->trace_t[2 * i];
-            a->trace_v[i] = a->trace_v[2 * i];
-        }
-        a->trace_n = TUI_TRACE_CAP / 2;
-    }
-    a->trace_t[a->trace_n] = t;
-    a->trace_v[a->trace_n] = v;
-    a->trace_n++;
-}
-
 /* ----------------------------------------------------------- command line */
 
 static void usage(FILE *f)
@@ -414,7 +399,7 @@ static void main_loop(tui_app *a)
         }
 
         tui_obs_pull(a, &o);
-        if (o.have_seg && ran) trace_append(a, vl_world_time(a->w), o.seg);
+        if (o.have_seg) tui_obs_trace(a);
 
         double d0 = tui_now();
         tui_draw(a, &o);

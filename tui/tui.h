@@ -45,6 +45,8 @@ typedef struct tui_obs {
     const double *gr_g;          /* G_LL(r) [1] */
     int have_fit;
     double p_over_t, p_over_t_err; /* fitted P/T [1/m^3] */
+    int fit_points;              /* G(r) bins in the fit */
+    double fit_chi2_dof;         /* [1] */
     int have_T;
     double T_s, T_s_err, T_L, T_L_err; /* horizontal granular temperatures [J] */
     int have_P;
@@ -93,7 +95,7 @@ typedef struct tui_app {
     uint64_t last_frame_steps;   /* steps run in the last frame */
     double draw_s;               /* smoothed time to draw one frame [s] */
 
-    /* segregation trace: (time [s], value [1]) since the last reset */
+    /* segregation trace, copied from the core's series: time [s], value [1] */
     double trace_t[TUI_TRACE_CAP], trace_v[TUI_TRACE_CAP];
     int trace_n;
 
@@ -129,6 +131,8 @@ bool tui_key_dispatch(tui_app *a, int key);
 /* obs.c: fills *o from the core (the view never calls the core's observables). */
 void tui_obs_pull(const tui_app *a, tui_obs *o);
 void tui_obs_reset(tui_app *a);
+/* Copies the core's segregation time series into a->trace_*. */
+void tui_obs_trace(tui_app *a);
 
 /* draw.c */
 void tui_draw_init(tui_app *a);
