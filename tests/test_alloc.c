@@ -33,7 +33,9 @@ static atomic_int counting;
 #endif
 
 #ifdef VT_HOOKS
-#include <sanitizer/allocator_interface.h>
+/* from sanitizer/allocator_interface.h (not shipped with every compiler) */
+int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void *, size_t),
+                                              void (*free_hook)(const volatile void *));
 static void on_malloc(const volatile void *p, size_t n)
 {
     (void)p; (void)n;
