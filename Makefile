@@ -4,6 +4,8 @@
 #   make test       the whole test suite (unit, physics, determinism, fronts)
 #   make sanitize   the suite under ASan + UBSan
 #   make bench      throughput, side by side with LAMMPS when installed
+#   make bench-accuracy   run time against error (docs/bench/accuracy.tsv, PNGs)
+#   make stress     the stability stress map (docs/bench/stress.tsv)
 #   make install    PREFIX=/usr/local DESTDIR=
 # Missing Debian packages are installed first (.ci/install-deps). V=1 for
 # full command lines. CFLAGS from the command line are appended to, not replaced.
@@ -43,7 +45,7 @@ BENCH_SRC := $(wildcard tests/bench/*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
 
-.PHONY: all deps lib run test check sanitize bench figures fuzz install clean
+.PHONY: all deps lib run test check sanitize bench bench-accuracy stress figures fuzz install clean
 
 all: deps
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS)
@@ -101,6 +103,15 @@ sanitize: deps
 bench: all $(BENCH_BIN)
 	$(Q)sh .ci/install-deps lammps python3
 	$(Q)BUILD=$(BUILD) sh tests/bench/run.sh
+
+bench-accuracy: deps
+	$(Q)sh .ci/install-deps gnuplot
+	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_accuracy
+	$(Q)BUILD=$(BUILD) sh tests/bench/accuracy.sh
+
+stress: deps
+	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_stress
+	$(Q)BUILD=$(BUILD) sh tests/bench/stress.sh
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include \
