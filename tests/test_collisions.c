@@ -18,6 +18,17 @@
  * the core does, both hold exactly for every pair type and speed).
  * Bounds (issue 2): at dt = t_c/50 the worst phase and speed must be within
  * 2e-3 of e and 2 % of t_c; the mean errors must shrink when dt is halved.
+ *
+ * The scene's default integrator is checked per pair type, and the
+ * predicted-velocity variant once for all types. What limits the worst
+ * phase: the dashpot force jumps at the start (0 -> gamma_n v_in) and at the
+ * end (-gamma_n v_out -> 0) of a contact, and a step-sampled force misses or
+ * adds up to a step's worth of that jump, an error spanning
+ * gamma_n dt / m_eff = -2 ln e dt / t_c = 4.2e-3 in e at t_c/50. With
+ * t_c/dt an integer (as here) the two ends fall at the same phase and
+ * cancel when the contact time itself is right; a dashpot that sees the
+ * half-step velocity shortens t_c by O(dt) and breaks that cancellation in a
+ * window of phases.
  */
 #include "helpers.h"
 
@@ -37,6 +48,9 @@ typedef struct errors {
     double tc_worst, tc_mean; /* |t_c measured - t_c| / t_c [1] */
 } errors;
 
+static vl_integrator integrator_under_test = VL_INTEGRATOR_VERLET;
+static const char *integrator_name = "default";
+
 static vl_scene collision_scene(enum pair_type type, double steps_per_contact)
 {
     static const int64_t n_large[PAIR_TYPES] = { 0, 1, 2, 0, 1 };
@@ -47,6 +61,7 @@ static vl_scene collision_scene(enum pair_type type, double steps_per_contact)
     s.gravity_m_s2 = 0.0;
     s.friction = s.friction_wall = 0.0;
     s.steps_per_contact = steps_per_contact;
+    s.integrator = integrator_under_test;
     return s;
 }
 
@@ -128,9 +143,9 @@ static errors sweep(enum pair_type type, double steps_per_contact)
         }
     r.e_mean /= count;
     r.tc_mean /= count;
-    printf("  %-8s dt = t_c/%-4g restitution |err| worst %.3e mean %.3e   "
+    printf("  %-8s %-8s dt = t_c/%-4g restitution |err| worst %.3e mean %.3e   "
            "contact time |err|/t_c worst %.3e mean %.3e\n",
-           pair_name[type], steps_per_contact, r.e_worst, r.e_mean, r.tc_worst, r.tc_mean);
+           pair_name[type], integrator_name, steps_per_contact, r.e_worst, r.e_mean, r.tc_worst, r.tc_mean);
     return r;
 }
 
@@ -142,6 +157,16 @@ static void check_pair(enum pair_type type)
     /* a consistent integrator gets better with a smaller step */
     assert_true(fine.e_mean < coarse.e_mean);
     assert_true(fine.tc_mean < coarse.tc_mean);
+}
+
+static void test_predicted_velocity_integrator_meets_bounds_for_every_pair_type(void **state)
+{
+    (void)state;
+    integrator_under_test = VL_INTEGRATOR_VERLET_PREDICT;
+    integrator_name = "predict";
+    for (int k = 0; k < PAIR_TYPES; k++) check_pair((enum pair_type)k);
+    integrator_under_test = vl_scene_default().integrator;
+    integrator_name = "default";
 }
 
 static void test_ss_restitution_and_contact_time_match_linear_model(void **state)
@@ -172,12 +197,14 @@ static void test_large_plate_restitution_and_contact_time_match_linear_model(voi
 
 int main(void)
 {
+    integrator_under_test = vl_scene_default().integrator;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ss_restitution_and_contact_time_match_linear_model),
         cmocka_unit_test(test_sL_restitution_and_contact_time_match_linear_model),
         cmocka_unit_test(test_LL_restitution_and_contact_time_match_linear_model),
         cmocka_unit_test(test_small_plate_restitution_and_contact_time_match_linear_model),
         cmocka_unit_test(test_large_plate_restitution_and_contact_time_match_linear_model),
+        cmocka_unit_test(test_predicted_velocity_integrator_meets_bounds_for_every_pair_type),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
