@@ -450,6 +450,77 @@ size_t vl_obs_series_len(const vl_world *w);
 /* Copies min(n, len) values of one column; returns how many. */
 size_t vl_obs_get_series(const vl_world *w, vl_obs_col col, double *out, size_t n);
 
+/* --------------------------------------------------------------- recording
+ *
+ * A recording lets a run be repeated bit for bit: the scene, every live
+ * parameter change keyed by step, and the state hash every K steps. It is
+ * text, one item per line ('#' lines are comments):
+ *
+ *     vlayer-recording 1
+ *     version 0.1.0
+ *     layout 1
+ *     seed 42
+ *     scene_hash 0123456789abcdef      vl_scene_hash of the scene below
+ *     hash_every 1000                  K (0: hashes only where written)
+ *     scene 61                         lines of INI text that follow
+ *     [box]                            (vl_preset_write of the scene)
+ *     ...
+ *     step 0 hash 0123456789abcdef
+ *     step 1500 param gamma 4          value printed with %.17g
+ *     step 2000 hash 89abcdef01234567
+ *     step 2200 clear                  vl_obs_reset
+ *     step 2500 reset                  world re-initialised; steps restart at 0
+ *     step 900 param friction 0.3
+ *     end 1000 hash 0123456789abcdef   the run stopped at this step
+ *
+ * Events appear in the order they happened; steps never decrease except
+ * after a reset. At a step boundary N, "param" means vl_world_set_param was
+ * called with the world at step N (before stepping on) and "hash" is
+ * vl_world_hash at step N after the events before it in the file. Pure text:
+ * the fronts do the file I/O. */
+#define VL_RECORD_FORMAT 1u
+
+typedef enum vl_record_kind {
+    VL_RECORD_PARAM = 0, /* vl_world_set_param(param, value) at step */
+    VL_RECORD_HASH,      /* vl_world_hash() == hash at step */
+    VL_RECORD_RESET,     /* the world was re-initialised from the scene at step */
+    VL_RECORD_CLEAR,     /* vl_obs_reset() at step */
+    VL_RECORD_END        /* the run stopped at step, with this hash; last line */
+} vl_record_kind;
+
+typedef struct vl_record_event {
+    vl_record_kind kind;
+    uint64_t step;   /* the world's step count when it happened */
+    vl_param param;  /* PARAM only */
+    double value;    /* PARAM only, SI */
+    uint64_t hash;   /* HASH and END */
+} vl_record_event;
+
+/* The header with the scene; returns the length it needed (like snprintf). */
+size_t vl_record_write_header(const vl_scene *s, uint64_t hash_every, char *buf, size_t len);
+/* One event line, '\n' included; returns the length it needed. */
+size_t vl_record_write_event(const vl_record_event *e, char *buf, size_t len);
+
+/* Reading: the header first, then one event per call until VL_RECORD_END. */
+typedef struct vl_record_reader {
+    const char *text;    /* the whole recording, NUL-terminated */
+    const char *name;    /* for messages */
+    size_t pos;          /* next byte to read */
+    int line;            /* lines consumed */
+    uint64_t hash_every; /* K from the header */
+    uint64_t last_step;  /* for the order check */
+    int ended;           /* the end line was read */
+} vl_record_reader;
+/* Parses the header, applies its INI text onto vl_scene_default() into
+ * *scene and checks it against scene_hash. VL_ERR_SNAPSHOT when the version
+ * or layout differs from this build, VL_ERR_INPUT for a malformed header or
+ * scene; the message says "name:line: why". */
+vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, vl_scene *scene,
+                       char *msg, size_t msg_len);
+/* The next event. VL_ERR_INPUT with "name:line: why" for a malformed line,
+ * steps out of order, or text ending without an end line. */
+vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_t msg_len);
+
 #ifdef __cplusplus
 }
 #endif

@@ -355,10 +355,10 @@ static void draw_gr(const tui_app *a, const tui_obs *o, int y, int x, int h, int
     double rmark = 2.0 * rl + 2.0 * rs; /* end of the depletion range [m] */
     char title[96];
     if (o->have_fit)
-        snprintf(title, sizeof title, "G_LL(r)  fit: %d bins, chi2/dof %.2g  | 2r_L+2r_s",
-                 o->fit_points, o->fit_chi2_dof);
+        snprintf(title, sizeof title, "G_LL(r) and fit (%d bins, chi2/dof %.2g)", o->fit_points,
+                 o->fit_chi2_dof);
     else
-        snprintf(title, sizeof title, "G_LL(r)  | 2r_L+2r_s");
+        snprintf(title, sizeof title, "G_LL(r)");
     frame(y, x, h, w, title);
     int iy = y + 1, ix = x + 1, ih = h - 2, iw = w - 2;
     if (ih < 3 || iw < STANDARD_LABEL_COLS + 4) return;
@@ -408,10 +408,13 @@ static void draw_gr(const tui_app *a, const tui_obs *o, int y, int x, int h, int
     putf(iy + (int)((1.0 - 1.0 / gmax) * (c->ch - 0.5)), ix, STANDARD_LABEL_COLS, R_LABEL, "%5.1f", 1.0);
     putf(iy + c->ch - 1, ix, STANDARD_LABEL_COLS, R_LABEL, "%5.1f", 0.0);
     putf(iy + ih - 1, ix + STANDARD_LABEL_COLS, 8, R_LABEL, "%.1f", r0 * 1e3);
-    int mcol = ix + STANDARD_LABEL_COLS + PX(rmark) / CELL_DOTS_X;
-    putf(iy + ih - 1, mcol - 1, 6, R_MARK, "%.1f", rmark * 1e3);
-    char rt[32];
+    /* the marker's label: "2r_L+2r_s=10.4" where it fits before the right label */
+    char rt[32], mk[48];
     int n = snprintf(rt, sizeof rt, "%.1f mm", r1 * 1e3);
+    int mcol = ix + STANDARD_LABEL_COLS + PX(rmark) / CELL_DOTS_X;
+    int m = snprintf(mk, sizeof mk, "2r_L+2r_s=%.1f", rmark * 1e3);
+    if (mcol - 1 + m >= ix + iw - n) m = snprintf(mk, sizeof mk, "%.1f", rmark * 1e3);
+    put(iy + ih - 1, mcol - 1, m, R_MARK, mk);
     put(iy + ih - 1, ix + iw - n, n, R_LABEL, rt);
 #undef PX
 }
