@@ -1,0 +1,622 @@
+/* preset.c -- INI presets <-> vl_scene: the one reader both fronts share.
+ *
+ * The fronts read the file; this module only parses text (libinih), so the
+ * core stays free of I/O. libinih is driven through ini_parse_stream with a
+ * reader over the caller's string rather than ini_parse_string: the reader
+ * counts lines, so every handler error names its own line (Debian builds
+ * libinih without INI_HANDLER_LINENO), and it catches lines longer than
+ * INI_MAX_LINE, which libinih would otherwise split into two "lines".
+ *
+ * Rules: unknown sections and keys are errors; a key given twice in one text
+ * is an error; so are both members of an either/or pair (count |
+ * volume_fraction, contact_time | stiffness, dt | steps_per_contact,
+ * duration | cycles) in one text. Across texts (a preset, then --set) the
+ * later assignment wins and switches the pair to its member. */
+#include "vlayer.h"
+#include "internal.h"
+
+#include <ini.h>
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+/* ------------------------------------------------------------ key table */
+
+typedef enum key_kind { KK_REAL, KK_INT, KK_U64, KK_BOOL, KK_ENUM } key_kind;
+
+/* Physical dimension of a key, for the unit suffixes it accepts. */
+typedef enum key_unit {
+    KU_NONE, KU_LENGTH, KU_TIME, KU_FREQ, KU_DENSITY, KU_STIFF, KU_FORCE, KU_ACCEL, KU_SPEED
+} key_unit;
+
+/* Either/or pairs: the key sets its member active (see apply_side_effects). */
+typedef enum key_pair {
+    KP_NONE, KP_COUNT_L, KP_COUNT_S, KP_STIFFNESS, KP_DT, KP_LENGTH
+} key_pair;
+
+typedef struct key_def {
+    const char *section, *name;
+    key_kind kind;
+    key_unit unit;
+    double lo, hi;      /* allowed range, SI */
+    int lo_open;        /* 1: lo itself is not allowed */
+    size_t offset;      /* field in vl_scene */
+    key_pair pair;
+    const char *const *enums; /* KK_ENUM: names, NULL-terminated, index = value */
+    const char *help;
+} key_def;
+
+static const char *const tangential_names[] = { "coulomb", "history", NULL };
+static const char *const integrator_names[] = { "verlet", "verlet-predict", NULL };
+static const char *const gr_names[] = { "none", "LL", "LL+Ls", "all", NULL };
+
+#define OFF(field) offsetof(vl_scene, field)
+#define BIG_M 1e3                       /* no lab scene is a kilometre wide [m] */
+#define MAXP ((double)VL_MAX_PARTICLES) /* most spheres a scene may hold */
+
+static const key_def keys[] = {
+    { "box", "lx", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(lx_m), KP_NONE, NULL, "box side along x (periodic)" },
+    { "box", "ly", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(ly_m), KP_NONE, NULL, "box side along y (periodic)" },
+    { "box", "gap", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(gap_m), KP_NONE, NULL, "plate separation h" },
+    { "drive", "frequency", KK_REAL, KU_FREQ, 0, 1e6, 0, OFF(frequency_Hz), KP_NONE, NULL, "drive frequency nu" },
+    { "drive", "gamma", KK_REAL, KU_NONE, 0, 1e3, 0, OFF(gamma), KP_NONE, NULL, "peak plate acceleration / g" },
+    { "drive", "gravity", KK_REAL, KU_ACCEL, 0, 1e4, 0, OFF(gravity_m_s2), KP_NONE, NULL, "g, along -z" },
+    { "large", "radius", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(species[0].radius_m), KP_NONE, NULL, "large sphere radius r_L" },
+    { "large", "density", KK_REAL, KU_DENSITY, 0, 1e6, 1, OFF(species[0].density_kg_m3), KP_NONE, NULL, "material density" },
+    { "large", "volume_fraction", KK_REAL, KU_NONE, 0, 0.74, 0, OFF(species[0].volume_fraction), KP_COUNT_L, NULL, "rho_L = N V / (lx ly gap) (or count)" },
+    { "large", "count", KK_INT, KU_NONE, 0, MAXP, 0, OFF(species[0].count), KP_COUNT_L, NULL, "number of large spheres (or volume_fraction)" },
+    { "small", "radius", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(species[1].radius_m), KP_NONE, NULL, "small sphere radius r_s" },
+    { "small", "density", KK_REAL, KU_DENSITY, 0, 1e6, 1, OFF(species[1].density_kg_m3), KP_NONE, NULL, "material density" },
+    { "small", "volume_fraction", KK_REAL, KU_NONE, 0, 0.74, 0, OFF(species[1].volume_fraction), KP_COUNT_S, NULL, "rho_s (or count)" },
+    { "small", "count", KK_INT, KU_NONE, 0, MAXP, 0, OFF(species[1].count), KP_COUNT_S, NULL, "number of small spheres (or volume_fraction)" },
+    { "contact", "restitution", KK_REAL, KU_NONE, 0, 1, 1, OFF(restitution), KP_NONE, NULL, "e, sphere-sphere" },
+    { "contact", "restitution_wall", KK_REAL, KU_NONE, 0, 1, 1, OFF(restitution_wall), KP_NONE, NULL, "e, sphere-plate" },
+    { "contact", "contact_time", KK_REAL, KU_TIME, 0, 1, 1, OFF(contact_time_s), KP_STIFFNESS, NULL, "t_c of every pair type (or stiffness)" },
+    { "contact", "stiffness", KK_REAL, KU_STIFF, 0, 1e15, 1, OFF(stiffness_N_m), KP_STIFFNESS, NULL, "one k_n for every pair type (or contact_time)" },
+    { "contact", "friction", KK_REAL, KU_NONE, 0, 10, 0, OFF(friction), KP_NONE, NULL, "Coulomb mu, sphere-sphere" },
+    { "contact", "friction_wall", KK_REAL, KU_NONE, 0, 10, 0, OFF(friction_wall), KP_NONE, NULL, "Coulomb mu, sphere-plate" },
+    { "contact", "tangential", KK_ENUM, KU_NONE, 0, 0, 0, OFF(tangential), KP_NONE, tangential_names, "coulomb | history" },
+    { "contact", "tangential_stiffness", KK_REAL, KU_NONE, 0, 10, 0, OFF(tangential_stiffness), KP_NONE, NULL, "k_t / k_n (history only)" },
+    { "contact", "tangential_damping", KK_REAL, KU_NONE, 0, 100, 0, OFF(tangential_damping), KP_NONE, NULL, "gamma_t / gamma_n" },
+    { "run", "seed", KK_U64, KU_NONE, 0, 0, 0, OFF(seed), KP_NONE, NULL, "placement seed (same seed, same bits)" },
+    { "run", "steps_per_contact", KK_REAL, KU_NONE, 1, 1e6, 0, OFF(steps_per_contact), KP_DT, NULL, "dt = t_c / this (or dt)" },
+    { "run", "dt", KK_REAL, KU_TIME, 0, 1, 1, OFF(dt_s), KP_DT, NULL, "time step (or steps_per_contact)" },
+    { "run", "duration", KK_REAL, KU_TIME, 0, 1e9, 1, OFF(duration_s), KP_LENGTH, NULL, "run length (or cycles)" },
+    { "run", "cycles", KK_REAL, KU_NONE, 0, 1e12, 1, OFF(cycles), KP_LENGTH, NULL, "run length in drive periods (or duration)" },
+    { "run", "warmup", KK_REAL, KU_TIME, 0, 1e9, 0, OFF(warmup_s), KP_NONE, NULL, "observables start after this" },
+    { "run", "integrator", KK_ENUM, KU_NONE, 0, 0, 0, OFF(integrator), KP_NONE, integrator_names, "verlet | verlet-predict" },
+    { "run", "initial_speed", KK_REAL, KU_SPEED, 0, 1e3, 0, OFF(initial_speed_m_s), KP_NONE, NULL, "rms of random initial velocities" },
+    { "run", "threads", KK_INT, KU_NONE, 1, VL_MAX_THREADS, 0, OFF(threads), KP_NONE, NULL, "worker threads (same bits at any count)" },
+    { "numerics", "skin", KK_REAL, KU_LENGTH, 0, BIG_M, 0, OFF(skin_m), KP_NONE, NULL, "neighbour-list skin; 0: automatic" },
+    { "numerics", "max_overlap_fraction", KK_REAL, KU_NONE, 0, 1, 1, OFF(max_overlap_fraction), KP_NONE, NULL, "health: overlap / smaller radius limit" },
+    { "numerics", "pair_capacity", KK_INT, KU_NONE, 0, 2147483647.0, 0, OFF(pair_capacity), KP_NONE, NULL, "neighbour-pair table size; 0: automatic" },
+    { "measure", "gr", KK_ENUM, KU_NONE, 0, 0, 0, OFF(measure.gr), KP_NONE, gr_names, "none | LL | LL+Ls | all" },
+    { "measure", "gr_bin", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(measure.gr_bin_m), KP_NONE, NULL, "G(r) bin width" },
+    { "measure", "gr_rmax", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(measure.gr_rmax_m), KP_NONE, NULL, "G(r) range" },
+    { "measure", "temperatures", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.temperatures), KP_NONE, NULL, "granular temperatures (yes/no)" },
+    { "measure", "vdist", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.vdist), KP_NONE, NULL, "velocity distributions (yes/no)" },
+    { "measure", "vdist_bins", KK_INT, KU_NONE, 2, VL_MAX_GR_BINS, 0, OFF(measure.vdist_bins), KP_NONE, NULL, "velocity histogram bins" },
+    { "measure", "vdist_range", KK_REAL, KU_NONE, 0, 100, 1, OFF(measure.vdist_range), KP_NONE, NULL, "histogram half-width in units of v0" },
+    { "measure", "pressure", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.pressure), KP_NONE, NULL, "virial pressure (yes/no)" },
+    { "measure", "depletion_fit", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.depletion_fit), KP_NONE, NULL, "fit ln G_LL = (P/T) V_ov (yes/no)" },
+    { "measure", "msd", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.msd), KP_NONE, NULL, "mean-squared displacement (yes/no)" },
+    { "measure", "msd_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.msd_points), KP_NONE, NULL, "capacity of the MSD / drag series" },
+    { "measure", "segregation", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.segregation), KP_NONE, NULL, "cluster order parameter (yes/no)" },
+    { "measure", "energy", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.energy), KP_NONE, NULL, "energy balance (yes/no)" },
+    { "measure", "sample_every", KK_INT, KU_NONE, 1, 1e15, 0, OFF(measure.sample_every), KP_NONE, NULL, "steps between samples" },
+    { "measure", "drag_force", KK_REAL, KU_FORCE, -1e6, 1e6, 0, OFF(measure.drag_force_N), KP_NONE, NULL, "force along +x on tagged large spheres" },
+    { "measure", "block_samples", KK_INT, KU_NONE, 1, 1e6, 0, OFF(measure.block_samples), KP_NONE, NULL, "samples per block for the error bars" },
+    { "measure", "series_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.series_points), KP_NONE, NULL, "capacity of the time series" },
+    { "measure", "fit_after", KK_REAL, KU_TIME, 0, 1e9, 0, OFF(measure.fit_after_s), KP_NONE, NULL, "D and v_term fitted over lags >= this; 0: later half" },
+    { "measure", "drag_count", KK_INT, KU_NONE, 0, MAXP, 0, OFF(measure.drag_count), KP_NONE, NULL, "number of tagged large spheres" },
+};
+#define N_KEYS (sizeof keys / sizeof keys[0])
+
+static const char *unit_name[] = { "", "m", "s", "Hz", "kg/m^3", "N/m", "N", "m/s^2", "m/s" };
+
+/* Accepted suffixes: the value is multiplied by `factor` to give SI. */
+typedef struct unit_suffix {
+    const char *text;
+    key_unit unit;
+    double factor;
+} unit_suffix;
+
+static const unit_suffix suffixes[] = {
+    { "m", KU_LENGTH, 1.0 }, { "cm", KU_LENGTH, 1e-2 }, { "mm", KU_LENGTH, 1e-3 },
+    { "um", KU_LENGTH, 1e-6 }, { "s", KU_TIME, 1.0 }, { "ms", KU_TIME, 1e-3 },
+    { "us", KU_TIME, 1e-6 }, { "ns", KU_TIME, 1e-9 }, { "Hz", KU_FREQ, 1.0 },
+    { "kHz", KU_FREQ, 1e3 }, { "kg/m3", KU_DENSITY, 1.0 }, { "kg/m^3", KU_DENSITY, 1.0 },
+    { "g/cm3", KU_DENSITY, 1e3 }, { "g/cm^3", KU_DENSITY, 1e3 }, { "N/m", KU_STIFF, 1.0 },
+    { "N", KU_FORCE, 1.0 }, { "mN", KU_FORCE, 1e-3 }, { "uN", KU_FORCE, 1e-6 },
+    { "m/s2", KU_ACCEL, 1.0 }, { "m/s^2", KU_ACCEL, 1.0 }, { "m/s", KU_SPEED, 1.0 },
+    { "mm/s", KU_SPEED, 1e-3 },
+};
+
+/* --------------------------------------------------------------- parsing */
+
+typedef struct parse_ctx {
+    vl_scene *scene;
+    const char *name;   /* file name for messages */
+    const char *text;
+    size_t pos;
+    size_t end;         /* the reader stops here (bytes of text) */
+    int line;           /* line the reader last handed out (1-based) */
+    int err_line;       /* first error line, 0 if none */
+    char *msg;
+    size_t msg_len;
+    int given_line[N_KEYS]; /* line of each key's assignment in this text, 0 if not given */
+} parse_ctx;
+
+static void set_msg(char *msg, size_t len, const char *fmt, ...)
+{
+    if (!msg || !len) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, len, fmt, ap);
+    va_end(ap);
+}
+
+static const key_def *find_key(const char *section, const char *name, int *section_known)
+{
+    *section_known = 0;
+    for (size_t i = 0; i < N_KEYS; i++) {
+        if (strcasecmp(keys[i].section, section) != 0) continue;
+        *section_known = 1;
+        if (strcasecmp(keys[i].name, name) == 0) return &keys[i];
+    }
+    return NULL;
+}
+
+/* The allowed range or choice of a key, for messages. */
+static void describe_range(const key_def *k, char *buf, size_t len)
+{
+    switch (k->kind) {
+    case KK_BOOL: snprintf(buf, len, "allowed yes or no"); return;
+    case KK_U64: snprintf(buf, len, "allowed an integer in [0, 18446744073709551615]"); return;
+    case KK_ENUM: {
+        size_t off = (size_t)snprintf(buf, len, "allowed");
+        for (int i = 0; k->enums[i] && off < len; i++)
+            off += (size_t)snprintf(buf + off, len - off, "%s %s", i ? " |" : "", k->enums[i]);
+        return;
+    }
+    case KK_INT:
+        snprintf(buf, len, "allowed an integer in [%.15g, %.15g]", k->lo, k->hi);
+        return;
+    case KK_REAL:
+        snprintf(buf, len, "allowed %s%.15g, %.15g]%s%s", k->lo_open ? "(" : "[", k->lo, k->hi,
+                 k->unit != KU_NONE ? " " : "", unit_name[k->unit]);
+        return;
+    }
+}
+
+/* Parses a real with an optional unit suffix of the key's dimension.
+ * Returns NULL on success, or why it failed. */
+static const char *parse_real(const key_def *k, const char *v, double *out)
+{
+    char *end;
+    errno = 0;
+    double x = strtod(v, &end);
+    if (end == v) return "not a number";
+    if (errno == ERANGE && !isfinite(x)) return "number too large";
+    if (!isfinite(x)) return "not a finite number";
+    while (isspace((unsigned char)*end)) end++;
+    if (*end) {
+        if (k->unit == KU_NONE) return "a dimensionless key takes no unit";
+        for (size_t i = 0; i < sizeof suffixes / sizeof suffixes[0]; i++)
+            if (strcmp(end, suffixes[i].text) == 0) {
+                if (suffixes[i].unit != k->unit) return "unit of the wrong dimension";
+                x *= suffixes[i].factor;
+                *out = x;
+                return NULL;
+            }
+        return "unknown unit or trailing text";
+    }
+    *out = x;
+    return NULL;
+}
+
+/* The integer fields of type int (the others are int64_t). */
+static int is_int32(const key_def *k)
+{
+    return k->offset == OFF(threads) || k->offset == OFF(measure.vdist_bins) ||
+           k->offset == OFF(measure.msd_points) || k->offset == OFF(measure.block_samples) ||
+           k->offset == OFF(measure.series_points);
+}
+
+/* Sets one key from its text value; on failure writes "why (allowed ...)". */
+static int assign(vl_scene *s, const key_def *k, const char *value, char *why, size_t why_len)
+{
+    char range[160];
+    describe_range(k, range, sizeof range);
+    unsigned char *field = (unsigned char *)s + k->offset;
+    if (!*value) {
+        set_msg(why, why_len, "empty value (%s)", range);
+        return 0;
+    }
+    switch (k->kind) {
+    case KK_REAL: {
+        double x;
+        const char *err = parse_real(k, value, &x);
+        if (err) {
+            set_msg(why, why_len, "%s (%s)", err, range);
+            return 0;
+        }
+        if ((k->lo_open ? x <= k->lo : x < k->lo) || x > k->hi) {
+            set_msg(why, why_len, "out of range (%s)", range);
+            return 0;
+        }
+        memcpy(field, &x, sizeof x);
+        break;
+    }
+    case KK_INT: {
+        char *end;
+        errno = 0;
+        long long x = strtoll(value, &end, 10);
+        while (isspace((unsigned char)*end)) end++;
+        if (end == value || *end || errno == ERANGE) {
+            set_msg(why, why_len, "not an integer (%s)", range);
+            return 0;
+        }
+        if ((double)x < k->lo || (double)x > k->hi) {
+            set_msg(why, why_len, "out of range (%s)", range);
+            return 0;
+        }
+        /* the int fields are int or int64_t: by offset */
+        if (is_int32(k)) {
+            int y = (int)x;
+            memcpy(field, &y, sizeof y);
+        } else {
+            int64_t y = x;
+            memcpy(field, &y, sizeof y);
+        }
+        break;
+    }
+    case KK_U64: {
+        char *end;
+        errno = 0;
+        if (value[0] == '-' || value[0] == '+') {
+            set_msg(why, why_len, "not an unsigned integer (%s)", range);
+            return 0;
+        }
+        unsigned long long x = strtoull(value, &end, 10);
+        while (isspace((unsigned char)*end)) end++;
+        if (end == value || *end || errno == ERANGE) {
+            set_msg(why, why_len, "not an unsigned integer (%s)", range);
+            return 0;
+        }
+        uint64_t y = x;
+        memcpy(field, &y, sizeof y);
+        break;
+    }
+    case KK_BOOL: {
+        int y;
+        if (!strcasecmp(value, "yes") || !strcasecmp(value, "true") || !strcasecmp(value, "on") ||
+            !strcmp(value, "1"))
+            y = 1;
+        else if (!strcasecmp(value, "no") || !strcasecmp(value, "false") ||
+                 !strcasecmp(value, "off") || !strcmp(value, "0"))
+            y = 0;
+        else {
+            set_msg(why, why_len, "not a yes/no value (%s)", range);
+            return 0;
+        }
+        memcpy(field, &y, sizeof y);
+        break;
+    }
+    case KK_ENUM: {
+        int found = -1;
+        for (int i = 0; k->enums[i]; i++)
+            if (!strcasecmp(value, k->enums[i])) found = i;
+        if (found < 0) {
+            set_msg(why, why_len, "unknown choice (%s)", range);
+            return 0;
+        }
+        /* every enum field is a C enum of int size */
+        int y = found;
+        memcpy(field, &y, sizeof y);
+        break;
+    }
+    }
+    /* switch the either/or pair to this member */
+    if (!strcmp(k->name, "volume_fraction")) s->species[k->pair == KP_COUNT_L ? 0 : 1].count = -1;
+    if (!strcmp(k->name, "contact_time")) s->stiffness_N_m = 0.0;
+    if (!strcmp(k->name, "steps_per_contact")) s->dt_s = 0.0;
+    if (!strcmp(k->name, "cycles")) s->duration_s = 0.0;
+    return 1;
+}
+
+/* Trims leading/trailing blanks in place; drops a " # comment" tail. */
+static char *trim(char *v)
+{
+    while (isspace((unsigned char)*v)) v++;
+    for (char *c = v; *c; c++)
+        if (*c == '#' && (c == v || isspace((unsigned char)c[-1]))) {
+            *c = '\0';
+            break;
+        }
+    size_t n = strlen(v);
+    while (n && isspace((unsigned char)v[n - 1])) v[--n] = '\0';
+    return v;
+}
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    parse_ctx *c = user;
+    if (c->err_line) return 0; /* only the first error is reported */
+    char val[INI_MAX_LINE + 1];
+    snprintf(val, sizeof val, "%s", value ? value : "");
+    char *v = trim(val);
+    int known_section;
+    const key_def *k = find_key(section, name, &known_section);
+    c->err_line = c->line; /* cleared again on success */
+    if (!section[0]) {
+        set_msg(c->msg, c->msg_len, "%s:%d: %s = %s: key outside a section (sections: box drive "
+                "large small contact run numerics measure)", c->name, c->line, name, v);
+        return 0;
+    }
+    if (!known_section) {
+        set_msg(c->msg, c->msg_len, "%s:%d: [%s]: unknown section (allowed: box drive large "
+                "small contact run numerics measure)", c->name, c->line, section);
+        return 0;
+    }
+    if (!k) {
+        set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: unknown key (see --help for the keys)",
+                c->name, c->line, section, name, v);
+        return 0;
+    }
+    size_t idx = (size_t)(k - keys);
+    if (c->given_line[idx]) {
+        set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: given twice (first at line %d)",
+                c->name, c->line, k->section, k->name, v, c->given_line[idx]);
+        return 0;
+    }
+    if (k->pair != KP_NONE)
+        for (size_t j = 0; j < N_KEYS; j++)
+            if (j != idx && keys[j].pair == k->pair && c->given_line[j]) {
+                set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: conflicts with %s at line %d "
+                        "(give one of %s | %s)", c->name, c->line, k->section, k->name, v,
+                        keys[j].name, c->given_line[j], keys[j].name, k->name);
+                return 0;
+            }
+    char why[VL_MSG_LEN];
+    if (!assign(c->scene, k, v, why, sizeof why)) {
+        set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: %s", c->name, c->line, k->section,
+                k->name, v, why);
+        return 0;
+    }
+    c->given_line[idx] = c->line;
+    c->err_line = 0;
+    return 1;
+}
+
+/* fgets over the caller's text; counts lines, flags overlong ones. */
+static char *reader(char *str, int num, void *stream)
+{
+    parse_ctx *c = stream;
+    const char *t = c->text + c->pos;
+    size_t left = c->end - c->pos;
+    if (!left || !*t) return NULL;
+    c->line++;
+    size_t i = 0;
+    while (i < left && t[i] && t[i] != '\n' && i < (size_t)num - 2) {
+        str[i] = t[i];
+        i++;
+    }
+    size_t used = i;
+    if (i < left && t[i] && t[i] != '\n') {
+        /* longer than libinih's buffer: report it, skip the rest */
+        while (used < left && t[used] && t[used] != '\n') used++;
+        if (!c->err_line) {
+            c->err_line = c->line;
+            set_msg(c->msg, c->msg_len, "%s:%d: line longer than %d characters", c->name,
+                    c->line, num - 2);
+        }
+    }
+    if (used < left && t[used] == '\n') {
+        str[i++] = '\n';
+        used++;
+    }
+    str[i] = '\0';
+    c->pos += used;
+    return str;
+}
+
+vl_code vl__preset_apply_n(vl_scene *s, const char *text, size_t len, int first_line,
+                           const char *name, char *msg, size_t msg_len)
+{
+    if (msg && msg_len) msg[0] = '\0';
+    parse_ctx c;
+    memset(&c, 0, sizeof c);
+    vl_scene work = *s; /* all or nothing: *s changes only on success */
+    c.scene = &work;
+    c.name = name ? name : "preset";
+    c.text = text ? text : "";
+    c.end = text ? len : 0;
+    c.line = first_line - 1;
+    c.msg = msg;
+    c.msg_len = msg_len;
+    int r = ini_parse_stream(reader, &c, handler, &c);
+    if (r == 0 && c.err_line == 0) {
+        *s = work;
+        return VL_OK;
+    }
+    if (r < 0) {
+        set_msg(msg, msg_len, "%s: the parser could not allocate memory", c.name);
+    } else if (c.err_line == 0 || (r > 0 && r + first_line - 1 < c.err_line)) {
+        /* libinih's own error: a line that is neither [section] nor key = value */
+        set_msg(msg, msg_len, "%s:%d: syntax error: expected [section] or key = value", c.name,
+                r + first_line - 1);
+    }
+    return VL_ERR_INPUT;
+}
+
+vl_code vl_preset_apply(vl_scene *s, const char *text, const char *name, char *msg,
+                        size_t msg_len)
+{
+    return vl__preset_apply_n(s, text, text ? strlen(text) : 0, 1, name, msg, msg_len);
+}
+
+vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg_len)
+{
+    if (msg && msg_len) msg[0] = '\0';
+    char buf[INI_MAX_LINE + 1];
+    if (!assignment || strlen(assignment) >= sizeof buf) {
+        set_msg(msg, msg_len, "--set: assignment missing or longer than %d characters",
+                INI_MAX_LINE);
+        return VL_ERR_INPUT;
+    }
+    snprintf(buf, sizeof buf, "%s", assignment);
+    char *eq = strchr(buf, '=');
+    char *dot = strchr(buf, '.');
+    if (!eq || !dot || dot > eq) {
+        set_msg(msg, msg_len, "--set %s: expected section.key=value", assignment);
+        return VL_ERR_INPUT;
+    }
+    *eq = '\0';
+    *dot = '\0';
+    char *section = trim(buf), *name = trim(dot + 1), *value = trim(eq + 1);
+    int known_section;
+    const key_def *k = find_key(section, name, &known_section);
+    if (!known_section) {
+        set_msg(msg, msg_len, "--set %s: unknown section [%s] (allowed: box drive large small "
+                "contact run numerics measure)", assignment, section);
+        return VL_ERR_INPUT;
+    }
+    if (!k) {
+        set_msg(msg, msg_len, "--set %s: unknown key %s in [%s] (see --help for the keys)",
+                assignment, name, section);
+        return VL_ERR_INPUT;
+    }
+    char why[VL_MSG_LEN];
+    vl_scene work = *s;
+    if (!assign(&work, k, value, why, sizeof why)) {
+        set_msg(msg, msg_len, "--set %s.%s=%s: %s", k->section, k->name, value, why);
+        return VL_ERR_INPUT;
+    }
+    *s = work;
+    return VL_OK;
+}
+
+/* --------------------------------------------------------------- writing */
+
+typedef struct out_buf {
+    char *buf;
+    size_t len, used;
+} out_buf;
+
+static void out(out_buf *o, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    char *dst = o->used < o->len ? o->buf + o->used : NULL;
+    size_t room = o->used < o->len ? o->len - o->used : 0;
+    int n = vsnprintf(dst, room, fmt, ap);
+    va_end(ap);
+    if (n > 0) o->used += (size_t)n;
+}
+
+/* Whether a key is the inactive member of its either/or pair. */
+static int inactive(const vl_scene *s, const key_def *k)
+{
+    switch (k->pair) {
+    case KP_COUNT_L:
+    case KP_COUNT_S: {
+        int sp = k->pair == KP_COUNT_L ? 0 : 1;
+        int use_count = s->species[sp].count >= 0;
+        return !strcmp(k->name, "count") ? !use_count : use_count;
+    }
+    case KP_STIFFNESS:
+        return !strcmp(k->name, "stiffness") ? !(s->stiffness_N_m > 0.0) : s->stiffness_N_m > 0.0;
+    case KP_DT: return !strcmp(k->name, "dt") ? !(s->dt_s > 0.0) : s->dt_s > 0.0;
+    case KP_LENGTH:
+        return !strcmp(k->name, "duration") ? !(s->duration_s > 0.0) : s->duration_s > 0.0;
+    case KP_NONE: return 0;
+    }
+    return 0;
+}
+
+size_t vl_preset_write(const vl_scene *s, char *buf, size_t len)
+{
+    out_buf o = { buf, len, 0 };
+    if (buf && len) buf[0] = '\0';
+    const char *section = "";
+    for (size_t i = 0; i < N_KEYS; i++) {
+        const key_def *k = &keys[i];
+        if (s->n_species < 2 && !strcmp(k->section, "small")) continue;
+        if (inactive(s, k)) continue;
+        if (strcmp(section, k->section)) {
+            out(&o, "%s[%s]\n", i ? "\n" : "", k->section);
+            section = k->section;
+        }
+        const unsigned char *field = (const unsigned char *)s + k->offset;
+        switch (k->kind) {
+        case KK_REAL: {
+            double x;
+            memcpy(&x, field, sizeof x);
+            out(&o, "%s = %.17g\n", k->name, x); /* 17 digits: reads back to the same bits */
+            break;
+        }
+        case KK_INT:
+            if (is_int32(k)) {
+                int y;
+                memcpy(&y, field, sizeof y);
+                out(&o, "%s = %d\n", k->name, y);
+            } else {
+                int64_t y;
+                memcpy(&y, field, sizeof y);
+                out(&o, "%s = %lld\n", k->name, (long long)y);
+            }
+            break;
+        case KK_U64: {
+            uint64_t y;
+            memcpy(&y, field, sizeof y);
+            out(&o, "%s = %llu\n", k->name, (unsigned long long)y);
+            break;
+        }
+        case KK_BOOL: {
+            int y;
+            memcpy(&y, field, sizeof y);
+            out(&o, "%s = %s\n", k->name, y ? "yes" : "no");
+            break;
+        }
+        case KK_ENUM: {
+            int y;
+            memcpy(&y, field, sizeof y);
+            int n = 0;
+            while (k->enums[n]) n++;
+            out(&o, "%s = %s\n", k->name, y >= 0 && y < n ? k->enums[y] : "?");
+            break;
+        }
+        }
+    }
+    return o.used;
+}
+
+const char *vl_preset_keys(void)
+{
+    /* built once into a static buffer; the table is constant, so is the text */
+    static char text[N_KEYS * 128];
+    static int built;
+    if (!built) {
+        out_buf o = { text, sizeof text, 0 };
+        for (size_t i = 0; i < N_KEYS; i++) {
+            const key_def *k = &keys[i];
+            char full[64];
+            snprintf(full, sizeof full, "%s.%s", k->section, k->name);
+            const char *unit = k->kind == KK_REAL && k->unit != KU_NONE ? unit_name[k->unit]
+                             : k->kind == KK_BOOL ? "yes/no"
+                             : k->kind == KK_ENUM ? "choice"
+                             : k->kind == KK_REAL ? "1" : "count";
+            out(&o, "%-30s %-7s %s\n", full, unit, k->help);
+        }
+        built = 1;
+    }
+    return text;
+}

@@ -1,0 +1,96 @@
+/* files.c -- whole-file reads and write-then-rename files. */
+#include "headless.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static void say(char *msg, size_t len, const char *fmt, const char *a, const char *b)
+{
+    if (msg && len) snprintf(msg, len, fmt, a, b);
+}
+
+char *hl_read_file(const char *path, size_t max_bytes, int text, size_t *len, char *msg,
+                   size_t msg_len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        say(msg, msg_len, "cannot read %s: %s", path, strerror(errno));
+        return NULL;
+    }
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap + 1);
+    for (;;) {
+        if (!buf) break;
+        if (n == cap) {
+            if (cap >= max_bytes + 1) break;
+            cap *= 2;
+            char *nb = realloc(buf, cap + 1);
+            if (!nb) { free(buf); buf = NULL; break; }
+            buf = nb;
+        }
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (got == 0) break;
+    }
+    int err = ferror(f);
+    fclose(f);
+    if (!buf) {
+        say(msg, msg_len, "cannot read %s: %s", path, "out of memory");
+        return NULL;
+    }
+    if (err) {
+        say(msg, msg_len, "cannot read %s: %s", path, "read error (is it a directory?)");
+        free(buf);
+        return NULL;
+    }
+    if (n > max_bytes) {
+        say(msg, msg_len, "cannot read %s: %s", path, "file too large");
+        free(buf);
+        return NULL;
+    }
+    buf[n] = '\0';
+    if (text && memchr(buf, '\0', n)) {
+        say(msg, msg_len, "cannot read %s: %s", path, "it holds a NUL byte (not a text file)");
+        free(buf);
+        return NULL;
+    }
+    *len = n;
+    return buf;
+}
+
+int hl_atomic_open(hl_atomic *a, const char *path, char *msg, size_t msg_len)
+{
+    memset(a, 0, sizeof a[0]);
+    if (snprintf(a->path, sizeof a->path, "%s", path) >= (int)sizeof a->path ||
+        snprintf(a->tmp, sizeof a->tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof a->tmp) {
+        say(msg, msg_len, "cannot write %s: %s", path, "path too long");
+        return -1;
+    }
+    a->f = fopen(a->tmp, "wb");
+    if (!a->f) {
+        say(msg, msg_len, "cannot write %s: %s", a->tmp, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+int hl_atomic_close(hl_atomic *a, int discard, char *msg, size_t msg_len)
+{
+    if (!a->f) return -1;
+    int bad = ferror(a->f);
+    bad |= fclose(a->f) != 0;
+    a->f = NULL;
+    if (discard || bad) {
+        if (bad) say(msg, msg_len, "cannot write %s: %s", a->tmp, "write error (disk full?)");
+        remove(a->tmp);
+        return -1;
+    }
+    if (rename(a->tmp, a->path) != 0) {
+        say(msg, msg_len, "cannot rename into %s: %s", a->path, strerror(errno));
+        remove(a->tmp);
+        return -1;
+    }
+    return 0;
+}
