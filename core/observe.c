@@ -19,6 +19,7 @@
 #define LARGE 0
 #define SMALL 1
 #define ALIGN 64u
+#define VL_OBS_FIT_REWEIGHT 2 /* refits with weights from the fitted curve */
 
 typedef struct obs_head {
     uint64_t samples;         /* since init or reset */
@@ -601,6 +602,19 @@ vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err,
     if (m < 2) return VL_ERR_INPUT;
     double cov, sumsq;
     if (gsl_fit_wmul(x, 1, wt, 1, y, 1, m, c1, &cov, &sumsq) != 0) return VL_ERR_NUMERIC;
+    /* the error of ln G is err/G of the true G: weights from the measured G
+     * favour bins that fluctuated up and bias the slope, so refit with
+     * weights from the fitted curve */
+    for (int it = 0; it < VL_OBS_FIT_REWEIGHT; it++) {
+        size_t j = 0;
+        for (size_t k = 0; k < n && j < m; k++) {
+            if (!(r[k] > lo && r[k] < hi)) continue;
+            if (!(G[k] > 0.0) || !(G_err[k] > 0.0) || !isfinite(G_err[k])) continue;
+            double sy = G_err[k] / exp(*c1 * x[j]);
+            wt[j++] = 1.0 / (sy * sy);
+        }
+        if (gsl_fit_wmul(x, 1, wt, 1, y, 1, m, c1, &cov, &sumsq) != 0) return VL_ERR_NUMERIC;
+    }
     *c1_err = sqrt(cov);
     *chi2_dof = sumsq / (double)(m - 1);
     return VL_OK;
@@ -732,6 +746,13 @@ vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out)
     out->v_term_m_s = out->k_drag_kg_s = out->T_FD_J = nan;
     if (w->scene.measure.drag_count > 0) {
         vl_obs_value v = slope_of(lag, l0, len, dt_s, 1);
+        /* the mean drift over all origins is in effect the net displacement
+         * over the record divided by its duration, so its error is the
+         * diffusive spread sqrt(2 D / (T_record n_tagged)), not the scatter
+         * of the correlated lags about the line */
+        const double record_s = dt_s * (double)(head(w)->samples > 0 ? head(w)->samples - 1 : 0);
+        v.err = sqrt(2.0 * fabs(out->D_m2_s.mean) /
+                     (record_s * (double)w->scene.measure.drag_count));
         out->v_term_m_s = v;
         double rv = v.err / v.mean;
         out->k_drag_kg_s.mean = out->F_N / v.mean;

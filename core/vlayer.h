@@ -395,13 +395,17 @@ typedef struct vl_obs_diffusion {
     vl_obs_value k_drag_kg_s;    /* F / v_term [kg/s] */
     vl_obs_value T_FD_J;         /* D F / v_term [J] */
 } vl_obs_diffusion;
-/* The errors are the fits' standard errors from the scatter about the line;
- * lags share origins, so they understate the true error. */
+/* D's error is the fit's standard error from the scatter about the line
+ * (lags share origins, so it understates the true error); v_term's is the
+ * diffusive spread of the drift, sqrt(2 D / (record duration n_tagged)). */
 vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out);
 
 /* ---- Energy balance since the first sample after init or reset (lab frame).
  * residual = change of (kinetic + potential) - (work by the plates + work by
- * the drag + work of the contact forces): the quadrature error of the step. */
+ * the drag + work of the contact forces): an integration error. The kernels
+ * sum the contact power at half-step velocities, a first-order quadrature, so
+ * the residual falls in proportion to dt (about 30 % of the plates' work at
+ * t_c/50 in a driven layer); dissipated inherits it. */
 typedef struct vl_obs_energy {
     double kinetic_J;     /* now: translation + rotation [J] */
     double potential_J;   /* now: gravity, z from 0 [J] */

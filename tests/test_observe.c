@@ -1,0 +1,385 @@
+/* test_observe.c -- the observables' machinery on inputs whose answer is
+ * known: G(r) of random points and of a lattice, the depletion fit on
+ * synthetic data, the virial pressure of a dilute gas, the MSD of free and
+ * random-walking spheres, snapshot and reset of the accumulators. Positions
+ * are written straight into the world (internal.h) and vl__obs_sample is
+ * called as the step would, so the whole gather -> bin -> block -> pull path
+ * runs. */
+#include "helpers.h"
+#include "internal.h"
+
+#define CHI2_20_HI 45.31  /* chi^2 with 20 dof: P(chi^2 > 45.31) = 0.001 */
+#define CHI2_20_LO 5.92   /* P(chi^2 < 5.92) = 0.001 */
+
+/* A one-species scene of `n` point-like spheres, G(r) LL on. */
+static vl_scene points_scene(int64_t n, double lx, double ly)
+{
+    vl_scene s = vl_scene_default();
+    s.n_species = 1;
+    s.species[0].radius_m = 0.3e-3;
+    s.species[0].count = n;
+    s.lx_m = lx;
+    s.ly_m = ly;
+    s.gap_m = 1e-3;
+    s.gamma = 0.0;
+    s.gravity_m_s2 = 0.0;
+    s.measure.gr = VL_GR_LL;
+    return s;
+}
+
+static void test_gr_of_uniform_points_is_one_within_errors_chi2(void **state)
+{
+    (void)state;
+    enum { N = 300, DRAWS = 400, BINS = 20 };
+    vl_scene s = points_scene(N, 0.04, 0.04);
+    s.measure.gr_bin_m = 1e-3;
+    s.measure.gr_rmax_m = BINS * 1e-3;
+    s.measure.block_samples = 4;
+    vt_world t = vt_world_must(&s);
+    vl_world *w = t.w;
+    uint64_t rng[4];
+    vl__rng_seed(rng, 12345);
+    for (int d = 0; d < DRAWS; d++) {
+        for (size_t i = 0; i < w->n; i++) {
+            w->a.x[i] = vl__rng_uniform(rng) * w->lx;
+            w->a.y[i] = vl__rng_uniform(rng) * w->ly;
+        }
+        vl__obs_sample(w);
+    }
+    assert_int_equal(vl_obs_gr_bins(w), BINS);
+    double r[BINS], G[BINS], E[BINS], chi2 = 0.0;
+    assert_int_equal(vl_obs_get_gr(w, 0, 0, r, G, E, BINS), VL_OK);
+    for (int k = 0; k < BINS; k++) {
+        assert_true(E[k] > 0.0 && isfinite(E[k]));
+        chi2 += (G[k] - 1.0) * (G[k] - 1.0) / (E[k] * E[k]);
+    }
+    printf("  uniform points: chi2 = %.2f for %d bins, G[0] = %.3f +- %.3f, G[19] = %.4f +- %.4f\n",
+           chi2, BINS, G[0], E[0], G[19], E[19]);
+    assert_true(chi2 < CHI2_20_HI);
+    assert_true(chi2 > CHI2_20_LO); /* errors not inflated either */
+    assert_int_equal(vl_obs_get_gr(w, 0, 1, r, G, E, BINS), VL_ERR_INPUT);
+    vt_world_free(&t);
+}
+
+/* Triangular lattice of spacing a: shells at a, sqrt3 a, 2a, sqrt7 a, 3a
+ * hold 6, 6, 6, 12, 6 neighbours, and nothing lies between them. */
+static void test_gr_of_triangular_lattice_has_peaks_with_lattice_weights(void **state)
+{
+    (void)state;
+    enum { COLS = 20, ROWS = 24 };
+    const double a = 2e-3, hrow = a * sqrt(3.0) / 2.0, bin = 0.05e-3;
+    vl_scene s = points_scene(COLS * ROWS, COLS * a, ROWS * hrow);
+    s.measure.gr_bin_m = bin;
+    s.measure.gr_rmax_m = 3.4 * a;
+    vt_world t = vt_world_must(&s);
+    vl_world *w = t.w;
+    for (size_t i = 0; i < w->n; i++) {
+        size_t row = i / COLS, col = i % COLS;
+        w->a.x[i] = (double)col * a + (row % 2 ? 0.5 * a : 0.0) + 1e-7;
+        w->a.y[i] = (double)row * hrow + 1e-7;
+    }
+    vl__obs_sample(w);
+    size_t nb = vl_obs_gr_bins(w);
+    double r[200], G[200];
+    assert_true(nb <= 200);
+    assert_int_equal(vl_obs_get_gr(w, 0, 0, r, G, NULL, nb), VL_OK);
+    const double shell[] = { 1.0, sqrt(3.0), 2.0, sqrt(7.0), 3.0 };
+    const double weight[] = { 6, 6, 6, 12, 6 };
+    const double n_dens = (double)w->n / (w->lx * w->ly);
+    double found = 0.0;
+    for (int sh = 0; sh < 5; sh++) {
+        double z = 0.0, rpeak = 0.0, gmax = 0.0;
+        for (size_t k = 0; k < nb; k++) {
+            if (fabs(r[k] - shell[sh] * a) > 2.0 * bin) continue;
+            /* neighbours per sphere in the bin: G n ring area (N-1)/N */
+            double ring = M_PI * (pow(bin * (double)(k + 1), 2) - pow(bin * (double)k, 2));
+            z += G[k] * n_dens * ring * ((double)w->n - 1.0) / (double)w->n;
+            if (G[k] > gmax) { gmax = G[k]; rpeak = r[k]; }
+        }
+        printf("  shell %.3f a: peak at %.4f a, %.3f neighbours (expected %.0f)\n", shell[sh],
+               rpeak / a, z, weight[sh]);
+        assert_true(fabs(rpeak - shell[sh] * a) <= bin);
+        assert_true(fabs(z - weight[sh]) < 1e-9 * weight[sh] + 1e-9);
+        found += z;
+    }
+    /* everything else is empty: total count equals the shells' */
+    double total = 0.0;
+    for (size_t k = 0; k < nb; k++) {
+        double ring = M_PI * (pow(bin * (double)(k + 1), 2) - pow(bin * (double)k, 2));
+        total += G[k] * n_dens * ring * ((double)w->n - 1.0) / (double)w->n;
+    }
+    assert_true(fabs(total - found) < 1e-9);
+    vt_world_free(&t);
+}
+
+/* Synthetic ln G = c V_ov(r) + noise of known size: the fit's estimate and
+ * its error bar are right on average and the pull has unit width. */
+static void test_depletion_fit_recovers_P_over_T_and_its_pull_has_unit_width(void **state)
+{
+    (void)state;
+    enum { BINS = 120, DRAWS = 2000 };
+    const double rl = 4e-3, rs = 1.2e-3, bin = 0.1e-3;
+    const double c_true = 3e7; /* P/T [1/m^3]: ln G at contact ~ 1.3 */
+    const double rel_noise = 0.03;
+    double r[BINS], G[BINS], E[BINS];
+    uint64_t rng[4];
+    vl__rng_seed(rng, 777);
+    double sum = 0.0, sum2 = 0.0, chi = 0.0;
+    int points = 0;
+    for (int d = 0; d < DRAWS; d++) {
+        for (int k = 0; k < BINS; k++) {
+            r[k] = bin * (k + 0.5);
+            double vov = r[k] < 2.0 * (rl + rs) ? vl_obs_overlap_volume(r[k], rl, rs) : 0.0;
+            double g = exp(c_true * vov);
+            E[k] = rel_noise * g;
+            G[k] = g + E[k] * vl__rng_normal(rng);
+        }
+        double c, ce, chi2;
+        assert_int_equal(vl__depletion_fit(r, G, E, BINS, rl, rs, &points, &c, &ce, &chi2), VL_OK);
+        if (d == 0) {
+            printf("  fit: P/T = %.4g +- %.3g (true %.4g), chi2/dof %.2f, %d points\n", c, ce,
+                   c_true, chi2, points);
+            assert_true(fabs(c - c_true) < 3.0 * ce);
+        }
+        double pull = (c - c_true) / ce;
+        sum += pull;
+        sum2 += pull * pull;
+        chi += chi2;
+    }
+    double mean = sum / DRAWS, sd = sqrt(sum2 / DRAWS - mean * mean);
+    printf("  pull over %d draws: mean %.3f, width %.3f; <chi2/dof> = %.3f\n", DRAWS, mean, sd,
+           chi / DRAWS);
+    assert_int_equal(points, 24); /* bin centres 8.05 .. 10.35 mm */
+    assert_true(fabs(mean) < 0.1);
+    assert_true(fabs(sd - 1.0) < 0.1);
+    assert_true(fabs(chi / DRAWS - 1.0) < 0.1);
+}
+
+/* A dilute elastic gas between plates at rest: P = n T within 2 %, and the
+ * contact part is positive and no larger than twice the hard-sphere second
+ * virial term 4 rho. */
+static void test_virial_pressure_of_dilute_elastic_gas_is_nT(void **state)
+{
+    (void)state;
+    vl_scene s = vl_scene_default();
+    s.n_species = 1;
+    s.species[0].radius_m = 1.2e-3;
+    s.species[0].count = -1;
+    s.species[0].volume_fraction = 0.004;
+    s.lx_m = s.ly_m = 0.08;
+    s.gap_m = 0.012;
+    s.gamma = 0.0;
+    s.gravity_m_s2 = 0.0;
+    s.restitution = s.restitution_wall = 1.0;
+    s.friction = s.friction_wall = 0.0;
+    s.initial_speed_m_s = 0.5;
+    s.measure.pressure = 1;
+    s.measure.temperatures = 1;
+    s.measure.sample_every = 5;
+    s.measure.block_samples = 200;
+    vt_world t = vt_world_must(&s);
+    vl_world *w = t.w;
+    assert_int_equal(vl_world_step(w, 200000), VL_OK);
+    vl_obs_pressure P;
+    vl_obs_temperature T;
+    assert_int_equal(vl_obs_get_pressure(w, &P), VL_OK);
+    assert_int_equal(vl_obs_get_temperature(w, 0, &T), VL_OK);
+    double n = (double)w->n / (w->lx * w->ly * w->gap);
+    double ratio = P.P_Pa.mean / (n * T.T_J.mean);
+    printf("  dilute gas (rho 0.004, N %zu): P = %.4g +- %.2g Pa, nT = %.4g Pa, P/(nT) = %.4f\n",
+           w->n, P.P_Pa.mean, P.P_Pa.err, n * T.T_J.mean, ratio);
+    assert_true(fabs(ratio - 1.0) < 0.02);
+    assert_true(ratio > 1.0 && ratio - 1.0 < 8.0 * 0.004);
+    vt_world_free(&t);
+}
+
+/* One free sphere (no gravity, elastic frictionless plates): x grows
+ * linearly, so msd = v_h^2 tau^2 / 2 exactly (ballistic limit). */
+static void test_msd_of_free_sphere_is_ballistic(void **state)
+{
+    (void)state;
+    vl_scene s = vt_scene_counts(1, 0);
+    s.gamma = 0.0;
+    s.gravity_m_s2 = 0.0;
+    s.restitution = s.restitution_wall = 1.0;
+    s.friction = s.friction_wall = 0.0;
+    s.measure.msd = 1;
+    s.measure.msd_points = 50;
+    s.measure.sample_every = 20;
+    vt_world t = vt_world_must(&s);
+    vl_world *w = t.w;
+    const double pos[3] = { 0.04, 0.04, 0.5 * s.gap_m }, vel[3] = { 0.3, -0.2, 0.1 };
+    assert_int_equal(vl_world_set_particle(w, 0, pos, vel, NULL), VL_OK);
+    assert_int_equal(vl_world_step(w, 20 * 200), VL_OK); /* crosses the periodic box */
+    size_t len = vl_obs_msd_len(w);
+    assert_int_equal(len, 50);
+    double tau[50], msd[50];
+    assert_int_equal(vl_obs_get_msd(w, tau, msd, NULL, len), VL_OK);
+    double v2 = vel[0] * vel[0] + vel[1] * vel[1];
+    for (size_t l = 0; l < len; l++)
+        assert_true(fabs(msd[l] - 0.5 * v2 * tau[l] * tau[l]) < 1e-9 * msd[l]);
+    vl_obs_diffusion D;
+    assert_int_equal(vl_obs_get_diffusion(w, &D), VL_OK);
+    assert_true(isnan(D.v_term_m_s.mean)); /* no tagged spheres */
+    vt_world_free(&t);
+}
+
+/* Random walks of known D, the tagged ones with a known drift: the fit
+ * returns D within its error and 5 %, and the drift velocity (diffusive
+ * limit of the machinery; the drift is removed from the tagged MSD). */
+static void test_msd_of_random_walk_gives_D_and_drift(void **state)
+{
+    (void)state;
+    enum { NL = 200, TAGGED = 100, SAMPLES = 3000 };
+    vl_scene s = points_scene(NL, 0.05, 0.05);
+    s.measure.gr = VL_GR_NONE;
+    s.measure.msd = 1;
+    s.measure.msd_points = 40;
+    s.measure.drag_count = TAGGED;
+    s.measure.drag_force_N = 1e-3;
+    vt_world t = vt_world_must(&s);
+    vl_world *w = t.w;
+    const double dt_s = (double)s.measure.sample_every * w->dt;
+    const double D_true = 1e-4, v_true = 0.1;         /* [m^2/s], [m/s] */
+    const double sigma = sqrt(2.0 * D_true * dt_s);   /* step per component [m] */
+    uint64_t rng[4];
+    vl__rng_seed(rng, 99);
+    for (int k = 0; k < SAMPLES; k++) {
+        for (size_t i = 0; i < w->n; i++) {
+            bool tagged = w->a.id[i] < TAGGED;
+            w->a.x[i] += sigma * vl__rng_normal(rng) + (tagged ? v_true * dt_s : 0.0);
+            w->a.y[i] += sigma * vl__rng_normal(rng);
+        }
+        vl__obs_sample(w);
+    }
+    vl_obs_diffusion D;
+    assert_int_equal(vl_obs_get_diffusion(w, &D), VL_OK);
+    printf("  random walk: D = %.4g +- %.2g (true %.4g), v_term = %.4g +- %.2g (true %.4g), "
+           "k_drag = %.4g, T_FD = %.4g J\n", D.D_m2_s.mean, D.D_m2_s.err, D_true,
+           D.v_term_m_s.mean, D.v_term_m_s.err, v_true, D.k_drag_kg_s.mean, D.T_FD_J.mean);
+    /* the drift's error: net displacement over the record, diffusive spread */
+    double v_err = sqrt(2.0 * D_true / ((SAMPLES - 1) * dt_s * TAGGED));
+    assert_true(fabs(D.D_m2_s.mean - D_true) < 0.05 * D_true);
+    assert_true(fabs(D.v_term_m_s.mean - v_true) < 3.0 * D.v_term_m_s.err);
+    assert_true(fabs(D.v_term_m_s.err - v_err) < 0.05 * v_err);
+    assert_true(fabs(D.v_term_m_s.mean - v_true) < 0.05 * v_true);
+    assert_true(fabs(D.T_FD_J.mean - D_true * 1e-3 / v_true) < 0.1 * D_true * 1e-3 / v_true);
+    vt_world_free(&t);
+}
+
+/* A driven mixture with everything on: a snapshot taken mid-run and
+ * restored into a second world continues to the same accumulators and hash;
+ * reset clears them. */
+static void test_snapshot_resumes_averages_and_reset_clears(void **state)
+{
+    (void)state;
+    vl_scene s = vt_scene_counts(12, 120);
+    s.lx_m = s.ly_m = 0.04;
+    s.measure.gr = VL_GR_ALL;
+    s.measure.temperatures = s.measure.vdist = s.measure.pressure = 1;
+    s.measure.depletion_fit = s.measure.msd = s.measure.segregation = s.measure.energy = 1;
+    s.measure.sample_every = 10;
+    s.measure.block_samples = 5;
+    s.measure.drag_count = 2;
+    s.measure.drag_force_N = 1e-4;
+    s.initial_speed_m_s = 0.2;
+    vt_world a = vt_world_must(&s), b = vt_world_must(&s);
+    assert_int_equal(vl_world_step(a.w, 3000), VL_OK);
+    size_t len = vl_world_snapshot_size(a.w);
+    void *buf = malloc(len);
+    assert_int_equal(vl_world_snapshot(a.w, buf, len), VL_OK);
+    assert_int_equal(vl_world_restore(b.w, buf, len, NULL), VL_OK);
+    free(buf);
+    assert_int_equal(vl_world_step(a.w, 2000), VL_OK);
+    assert_int_equal(vl_world_step(b.w, 2000), VL_OK);
+    assert_true(vl_world_hash(a.w) == vl_world_hash(b.w));
+    assert_int_equal(vl_obs_samples(a.w), 500);
+    vl_obs_temperature Ta, Tb;
+    vl_obs_get_temperature(a.w, 1, &Ta);
+    vl_obs_get_temperature(b.w, 1, &Tb);
+    assert_true(Ta.T_J.mean == Tb.T_J.mean && Ta.T_J.mean > 0.0);
+    vl_obs_energy E;
+    assert_int_equal(vl_obs_get_energy(a.w, &E), VL_OK);
+    assert_true(E.work_plates_J > 0.0 && E.dissipated_J > 0.0);
+    vl_obs_segregation S;
+    assert_int_equal(vl_obs_get_segregation(a.w, &S), VL_OK);
+    assert_true(S.fraction >= 1.0 / 12.0 - 1e-12 && S.fraction <= 1.0);
+    assert_true(vl_obs_series_len(a.w) == 500);
+    double tcol[500];
+    assert_int_equal(vl_obs_get_series(a.w, VL_COL_TIME, tcol, 500), 500);
+    assert_true(fabs(tcol[499] - 5000 * vl_world_dt(a.w)) < 1e-12);
+    vl_obs_reset(a.w);
+    assert_int_equal(vl_obs_samples(a.w), 0);
+    assert_int_equal(vl_obs_series_len(a.w), 0);
+    vl_obs_get_temperature(a.w, 1, &Ta);
+    assert_true(isnan(Ta.T_J.mean));
+    vt_world_free(&a);
+    vt_world_free(&b);
+}
+
+/* The energy balance of a driven mixture closes up to a residual that is an
+ * integration error: it falls in proportion to dt (the contact power is
+ * summed at the kernels' half-step velocities, a first-order quadrature). */
+static double residual_over_work(double steps_per_contact)
+{
+    vl_scene s = vt_scene_counts(12, 120);
+    s.lx_m = s.ly_m = 0.04;
+    s.measure.energy = 1;
+    s.measure.sample_every = 10;
+    s.initial_speed_m_s = 0.2;
+    s.steps_per_contact = steps_per_contact;
+    vt_world t = vt_world_must(&s);
+    assert_int_equal(vl_world_step(t.w, (uint64_t)(0.1 / vl_world_dt(t.w))), VL_OK);
+    vl_obs_energy E;
+    assert_int_equal(vl_obs_get_energy(t.w, &E), VL_OK);
+    printf("  t_c/%.0f: W_plates %.4g J, dissipated %.4g J, residual %.4g J\n", steps_per_contact,
+           E.work_plates_J, E.dissipated_J, E.residual_J);
+    assert_true(E.work_plates_J > 0.0 && E.dissipated_J > 0.0);
+    vt_world_free(&t);
+    return E.residual_J / E.work_plates_J;
+}
+
+static void test_energy_residual_falls_linearly_with_dt(void **state)
+{
+    (void)state;
+    double r50 = residual_over_work(50.0), r100 = residual_over_work(100.0);
+    printf("  residual / W_plates: %.3f at t_c/50, %.3f at t_c/100 (ratio %.2f)\n", r50, r100,
+           r100 / r50);
+    assert_true(r100 / r50 > 0.3 && r100 / r50 < 0.7);
+}
+
+/* The series keeps its capacity by dropping every other row: times stay
+ * evenly spaced and the last row is recent. */
+static void test_series_coarsens_when_full(void **state)
+{
+    (void)state;
+    vl_scene s = points_scene(10, 0.04, 0.04);
+    s.measure.series_points = 8;
+    s.measure.sample_every = 1;
+    vt_world t = vt_world_must(&s);
+    for (int k = 0; k < 37; k++) vl__obs_sample(t.w), t.w->step++;
+    size_t len = vl_obs_series_len(t.w);
+    double tt[8];
+    vl_obs_get_series(t.w, VL_COL_TIME, tt, 8);
+    assert_true(len >= 4 && len <= 8);
+    double spacing = tt[1] - tt[0];
+    for (size_t r = 1; r < len; r++) assert_true(fabs(tt[r] - tt[r - 1] - spacing) < 1e-15);
+    assert_true(tt[len - 1] > 36 * t.w->dt - 8 * spacing); /* recent */
+    vt_world_free(&t);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_gr_of_uniform_points_is_one_within_errors_chi2),
+        cmocka_unit_test(test_gr_of_triangular_lattice_has_peaks_with_lattice_weights),
+        cmocka_unit_test(test_depletion_fit_recovers_P_over_T_and_its_pull_has_unit_width),
+        cmocka_unit_test(test_virial_pressure_of_dilute_elastic_gas_is_nT),
+        cmocka_unit_test(test_msd_of_free_sphere_is_ballistic),
+        cmocka_unit_test(test_msd_of_random_walk_gives_D_and_drift),
+        cmocka_unit_test(test_snapshot_resumes_averages_and_reset_clears),
+        cmocka_unit_test(test_energy_residual_falls_linearly_with_dt),
+        cmocka_unit_test(test_series_coarsens_when_full),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
