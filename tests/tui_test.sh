@@ -164,6 +164,44 @@ if restored "$TMP/mono.stty"; then ok "terminal restored after SIGINT"; else bad
 start frames --max-frames 45
 if wait_file "$TMP/frames.exit" && [ "$(cat "$TMP/frames.exit")" = 0 ]; then ok "--max-frames 45 exits by itself with 0"; else bad "--max-frames 45 exits with 0" "$(cat "$TMP/frames.exit" "$TMP/frames.err" 2>/dev/null)"; fi
 
+# ------------------------------------------------------------ record and replay
+# A session recorded through key presses (two Gamma changes, a nu change and a
+# clear of the statistics) must replay headless with every hash matching; the
+# same file with one hash altered must be refused.
+if [ -x "$HEADLESS" ]; then
+    start rec --record "$TMP/session.rec" --seed 5 --max-frames 100000
+    wait_for 'steps/s' >/dev/null
+    sleep 1; T send-keys -t vl 'G'
+    wait_for 'Γ 3\.60' >/dev/null; sleep 1; T send-keys -t vl 'c'
+    sleep 0.5; T send-keys -t vl 'f'
+    wait_for 'ν 29\.0Hz' >/dev/null; sleep 0.5; T send-keys -t vl 'G'
+    wait_for 'Γ 3\.70' >/dev/null; sleep 1
+    if screen | head -1 | grep -q '\[REC\]'; then ok "status shows [REC] while recording"; else bad "status shows [REC]" "$(screen | head -1)"; fi
+    T send-keys -t vl 'q'
+    wait_file "$TMP/rec.exit"
+    R=$TMP/session.rec
+    nh=$(grep -c '^step [0-9]* hash [0-9a-f]\{16\}$' "$R" 2>/dev/null)
+    if grep -q '^step [0-9]* param gamma 3.6000000000000001$\|^step [0-9]* param gamma 3.6$' "$R" &&
+       grep -q '^step [0-9]* param frequency 29$' "$R" && grep -q '^step [0-9]* clear$' "$R" &&
+       grep -q '^end [0-9]* hash [0-9a-f]\{16\}$' "$R" && [ "${nh:-0}" -ge 2 ]; then
+        ok "recording holds the key presses, $nh hashes and an end line"
+    else
+        bad "recording holds the key presses, hashes and an end line" "$(grep -v '^[a-z_]* =\|^\[\|^$\|^#' "$R" 2>/dev/null | head -30)"
+    fi
+    if (cd "$TMP" && "$HEADLESS" --replay "$R" >"$TMP/replay.out" 2>"$TMP/replay.err") &&
+       grep -q "^replay matched $((nh + 1)) hashes" "$TMP/replay.out"; then
+        ok "vlayer-headless --replay: all $((nh + 1)) hashes match"
+    else
+        bad "vlayer-headless --replay: all hashes match" "$(cat "$TMP/replay.out" "$TMP/replay.err")"
+    fi
+    # negative control: flip the last digit of the second hash line
+    awk 'BEGIN { n = 0 } /^step [0-9]+ hash / { n++; if (n == 2) { d = substr($4, 16, 1); $4 = substr($4, 1, 15) (d == "0" ? "1" : "0") } } { print }' "$R" >"$TMP/bad.rec"
+    (cd "$TMP" && "$HEADLESS" --replay "$TMP/bad.rec" >"$TMP/bad.out" 2>&1); rc=$?
+    if [ $rc = 3 ] && grep -q 'diverged' "$TMP/bad.out"; then ok "an altered hash is caught (status 3)"; else bad "an altered hash is caught (status 3, got $rc)" "$(cat "$TMP/bad.out")"; fi
+else
+    bad "record and replay: $HEADLESS not built"
+fi
+
 # ------------------------------------------------------------ bad input
 if "$BIN" --seed nope >/dev/null 2>"$TMP/bad.err"; then bad "bad --seed rejected"; else
     rc=$?; if [ $rc = 2 ] && grep -q -- '--seed' "$TMP/bad.err"; then ok "bad --seed: status 2 and a message"; else bad "bad --seed: status 2 (got $rc)" "$(cat "$TMP/bad.err")"; fi; fi

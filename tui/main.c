@@ -90,14 +90,8 @@ static void install_signals(void)
 
 /* -------------------------------------------------------- preset reading */
 
-/* The one preset reader is the core's (vl_preset_apply); the front only reads
- * the file. While a build lacks it (weak reference resolves to NULL), the
- * built-in default scene is used and the user is told. */
-extern vl_code vl_preset_apply(vl_scene *s, const char *text, const char *name, char *msg,
-                               size_t msg_len) __attribute__((weak));
-extern vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg_len)
-    __attribute__((weak));
-
+/* The one preset reader is the core's (vl_preset_apply); the front only
+ * reads the file. */
 static char *read_file(const char *path, char *msg, size_t len)
 {
     FILE *f = fopen(path, "rb");
@@ -146,6 +140,7 @@ static int world_open(tui_app *a)
     }
     a->failed = false;
     a->n_changes = 0;
+    a->changes_lost = false;
     a->trace_n = 0;
     return 0;
 }
@@ -182,8 +177,7 @@ void tui_change_param(tui_app *a, vl_param p, double value)
         tui_note(a, "%s = %g refused by the core", vl_param_name(p), value);
         return;
     }
-    if (a->n_changes < TUI_PARAM_LOG_CAP)
-        a->changes[a->n_changes++] = (tui_change){ vl_world_steps(a->w), p, value };
+    tui_record_param(a, p, value);
     tui_note(a, "%s = %g from step %llu", vl_param_name(p), value,
              (unsigned long long)vl_world_steps(a->w));
 }
@@ -191,6 +185,7 @@ void tui_change_param(tui_app *a, vl_param p, double value)
 void tui_clear_stats(tui_app *a)
 {
     tui_obs_reset(a);
+    tui_record_clear(a); /* the hash covers the accumulators: a replay must clear too */
     tui_note(a, "statistics cleared at t = %.3f s", vl_world_time(a->w));
 }
 
@@ -204,16 +199,11 @@ void tui_snapshot(tui_app *a)
     else tui_note(a, "wrote %s", path);
 }
 
-void tui_record_toggle(tui_app *a)
-{
-    tui_note(a, "recording needs the core's replay format, which this build lacks");
-}
-
 /* Runs n steps; a health failure stops the run and is shown, not fatal. */
 static void advance(tui_app *a, uint64_t n)
 {
     if (!n || a->failed) return;
-    vl_code c = vl_world_step(a->w, n);
+    vl_code c = tui_record_step(a, n);
     if (c != VL_OK) {
         const vl_status *st = vl_world_status(a->w);
         a->failed = true;
@@ -328,36 +318,26 @@ static int parse_cli(int argc, char **argv, cli *c)
 }
 
 /* The scene: defaults, then the preset text, then --set, then --seed. */
-static int build_scene(const cli *c, vl_scene *s, char *note, size_t note_len)
+static int build_scene(const cli *c, vl_scene *s)
 {
     char msg[VL_MSG_LEN];
     *s = vl_scene_default();
-    note[0] = 0;
-    if (!vl_preset_apply || !vl_preset_set) {
-        if (c->n_overrides) {
-            fprintf(stderr, "vlayer: --set needs the core's preset reader, which this build lacks\n");
-            return EXIT_BAD_INPUT;
-        }
-        snprintf(note, note_len, "no preset reader in this build: built-in default scene, not %s",
-                 c->preset);
-    } else {
-        char *text = read_file(c->preset, msg, sizeof msg);
-        if (!text) {
-            fprintf(stderr, "vlayer: %s\n", msg);
-            return EXIT_BAD_INPUT;
-        }
-        vl_code rc = vl_preset_apply(s, text, c->preset, msg, sizeof msg);
-        free(text);
-        if (rc != VL_OK) {
-            fprintf(stderr, "vlayer: %s\n", msg);
-            return EXIT_BAD_INPUT;
-        }
-        for (int i = 0; i < c->n_overrides; i++)
-            if (vl_preset_set(s, c->overrides[i], msg, sizeof msg) != VL_OK) {
-                fprintf(stderr, "vlayer: --set %s: %s\n", c->overrides[i], msg);
-                return EXIT_BAD_INPUT;
-            }
+    char *text = read_file(c->preset, msg, sizeof msg);
+    if (!text) {
+        fprintf(stderr, "vlayer: %s\n", msg);
+        return EXIT_BAD_INPUT;
     }
+    vl_code rc = vl_preset_apply(s, text, c->preset, msg, sizeof msg);
+    free(text);
+    if (rc != VL_OK) {
+        fprintf(stderr, "vlayer: %s\n", msg);
+        return EXIT_BAD_INPUT;
+    }
+    for (int i = 0; i < c->n_overrides; i++)
+        if (vl_preset_set(s, c->overrides[i], msg, sizeof msg) != VL_OK) {
+            fprintf(stderr, "vlayer: --set %s: %s\n", c->overrides[i], msg);
+            return EXIT_BAD_INPUT;
+        }
     if (c->have_seed) s->seed = c->seed;
     if (vl_scene_check(s, msg, sizeof msg) != VL_OK) {
         fprintf(stderr, "vlayer: %s: %s\n", c->preset, msg);
@@ -442,8 +422,7 @@ int main(int argc, char **argv)
 
     static tui_app app; /* large (trace, change log): not on the stack */
     tui_app *a = &app;
-    char note[256];
-    int rc = build_scene(&c, &a->scene, note, sizeof note);
+    int rc = build_scene(&c, &a->scene);
     if (rc) return rc;
     a->preset_name = c.preset;
     a->max_frames = c.max_frames;
@@ -453,8 +432,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "vlayer: %s\n", a->fail_msg);
         return EXIT_BAD_INPUT;
     }
-    if (c.record) {
-        fprintf(stderr, "vlayer: --record needs the core's replay format, which this build lacks\n");
+    a->record_hash_every = TUI_RECORD_HASH_EVERY;
+    if (c.record && tui_record_begin(a, c.record) != 0) {
+        fprintf(stderr, "vlayer: %s\n", a->note);
         return EXIT_BAD_INPUT;
     }
 
@@ -475,8 +455,7 @@ int main(int argc, char **argv)
     keypad(stdscr, TRUE);
     curs_set(0);
     tui_draw_init(a);
-    if (note[0]) tui_note(a, "%s", note);
-    else tui_note(a, "%s, seed %llu: press ? for the keys", c.preset, (unsigned long long)a->scene.seed);
+    tui_note(a, "%s, seed %llu: press ? for the keys", c.preset, (unsigned long long)a->scene.seed);
 
     main_loop(a);
 

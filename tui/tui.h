@@ -23,18 +23,12 @@
 #define TUI_GAMMA_STEP 0.1              /* Gamma change per key press [1] */
 #define TUI_FREQUENCY_STEP_HZ 1.0       /* nu change per key press [Hz] */
 #define TUI_PARAM_LOG_CAP 4096          /* live changes kept since the last reset */
+#define TUI_RECORD_HASH_EVERY 10000     /* steps between state hashes in a recording */
 
 /* Steps per frame; the last entry means "as fast as possible". */
 #define TUI_SPEED_MAX 0
 extern const uint64_t tui_speeds[];
 extern const int tui_n_speeds;
-
-/* One live parameter change, keyed by the step at which it took effect. */
-typedef struct tui_change {
-    uint64_t step;
-    vl_param param;
-    double value;
-} tui_change;
 
 /* What the observables panels show; filled from the core's pull API each
  * frame (have_* = 0 while a quantity is not measured). */
@@ -72,8 +66,9 @@ typedef struct tui_app {
     char fail_msg[2 * VL_MSG_LEN];
     int speed;                   /* index into tui_speeds */
     uint64_t step_request;       /* frames-worth of steps asked by single-step */
-    tui_change changes[TUI_PARAM_LOG_CAP];
+    vl_record_event changes[TUI_PARAM_LOG_CAP]; /* live changes and clears since step 0 */
     int n_changes;
+    bool changes_lost;           /* the log overflowed: this run cannot be recorded */
 
     /* view */
     bool help;
@@ -85,7 +80,10 @@ typedef struct tui_app {
     /* recording */
     const char *record_path;     /* --record FILE, or NULL */
     FILE *record;                /* open while recording */
+    char record_open_path[4096]; /* the file being written */
+    int record_count;            /* recordings started in this session */
     uint64_t record_hash_every;  /* steps between hashes in the file */
+    uint64_t record_last_hash_step;
 
     /* pacing and measured rates */
     uint64_t frame, max_frames;  /* max_frames 0: unlimited */
@@ -111,7 +109,13 @@ void tui_change_param(tui_app *a, vl_param p, double value);
 int tui_reset(tui_app *a, uint64_t seed);
 void tui_clear_stats(tui_app *a);
 void tui_snapshot(tui_app *a);
+
+/* rec.c: recording through the core's format. */
 void tui_record_toggle(tui_app *a);
+int tui_record_begin(tui_app *a, const char *path); /* 0 or errno; message in a->note */
+void tui_record_param(tui_app *a, vl_param p, double value); /* log (and write) a change */
+void tui_record_clear(tui_app *a);                           /* log (and write) a clear */
+vl_code tui_record_step(tui_app *a, uint64_t n);             /* step, hashing on the way */
 
 /* keys.c */
 typedef void (*tui_action)(tui_app *a);
