@@ -202,6 +202,17 @@ else
     bad "record and replay: $HEADLESS not built"
 fi
 
+# ------------------------------------------------------------ numerical failure
+# dt = t_c/2 breaks the health check within a few hundred steps: the TUI must
+# show what failed, keep the terminal, and exit 3 with the terminal restored.
+start fail --set run.steps_per_contact=2 --max-frames 100000
+if wait_for 'the run stopped' && screen | grep -Eq 'numerical failure at step [0-9]+: particle [0-9]+'; then
+    ok "numerical failure shown as a message"; else bad "numerical failure shown as a message" "$(screen)"; fi
+T send-keys -t vl 'q'
+if wait_file "$TMP/fail.exit" && [ "$(cat "$TMP/fail.exit")" = 3 ]; then ok "after a failure q exits with status 3"; else bad "after a failure q exits with 3" "$(cat "$TMP/fail.exit" "$TMP/fail.err" 2>/dev/null)"; fi
+sleep 0.3
+if restored "$TMP/fail.stty" && grep -q 'numerical failure at step' "$TMP/fail.err"; then ok "terminal restored, failure on stderr"; else bad "terminal restored, failure on stderr" "$(cat "$TMP/fail.stty" "$TMP/fail.err")"; fi
+
 # ------------------------------------------------------------ bad input
 if "$BIN" --seed nope >/dev/null 2>"$TMP/bad.err"; then bad "bad --seed rejected"; else
     rc=$?; if [ $rc = 2 ] && grep -q -- '--seed' "$TMP/bad.err"; then ok "bad --seed: status 2 and a message"; else bad "bad --seed: status 2 (got $rc)" "$(cat "$TMP/bad.err")"; fi; fi

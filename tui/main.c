@@ -208,8 +208,10 @@ static void advance(tui_app *a, uint64_t n)
         const vl_status *st = vl_world_status(a->w);
         a->failed = true;
         a->paused = true;
-        snprintf(a->fail_msg, sizeof a->fail_msg, "%s at step %llu: %s", vl_code_name(c),
-                 (unsigned long long)st->step, st->message);
+        /* the core's message names the code, the step, the particle and the quantity */
+        if (st->message[0]) snprintf(a->fail_msg, sizeof a->fail_msg, "%s", st->message);
+        else snprintf(a->fail_msg, sizeof a->fail_msg, "%s at step %llu", vl_code_name(c),
+                      (unsigned long long)st->step);
     }
 }
 
@@ -369,12 +371,14 @@ static void main_loop(tui_app *a)
         if (!a->failed && (!a->paused || a->step_request)) {
             if (a->step_request && tui_speeds[a->speed] == TUI_SPEED_MAX) {
                 /* a single "max" frame: the steps of the last running frame */
+                uint64_t before = vl_world_steps(a->w);
                 advance(a, a->last_frame_steps ? a->last_frame_steps : 1);
-                ran = 1;
+                ran = vl_world_steps(a->w) - before;
             } else {
                 ran = run_frame(a, start, &step_rate);
             }
             if (!a->step_request) a->last_frame_steps = ran;
+            a->steps_run += ran;
             a->step_request = 0;
         }
 
@@ -457,9 +461,17 @@ int main(int argc, char **argv)
     tui_draw_init(a);
     tui_note(a, "%s, seed %llu: press ? for the keys", c.preset, (unsigned long long)a->scene.seed);
 
+    double t_start = tui_now();
     main_loop(a);
+    double wall = tui_now() - t_start;
 
     curses_off();
+    /* session totals, for scripts (--max-frames) and measurements */
+    double rate = wall > 0.0 ? (double)a->steps_run / wall : 0.0;
+    fprintf(stderr, "vlayer: %llu frames in %.2f s (%.1f frames/s), %llu steps (%.4g steps/s, "
+            "real-time factor %.3g), now at step %llu\n", (unsigned long long)a->frame, wall,
+            wall > 0.0 ? (double)a->frame / wall : 0.0, (unsigned long long)a->steps_run, rate,
+            rate * vl_world_dt(a->w), (unsigned long long)vl_world_steps(a->w));
     if (a->record) tui_record_toggle(a);
     int status = 0;
     if (g_stop) {

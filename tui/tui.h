@@ -91,6 +91,7 @@ typedef struct tui_app {
     double frames_per_s;         /* smoothed [1/s] */
     double real_time_factor;     /* simulated over wall time [1] */
     uint64_t last_frame_steps;   /* steps run in the last frame */
+    uint64_t steps_run;          /* steps run in this session, over resets */
     double draw_s;               /* smoothed time to draw one frame [s] */
 
     /* segregation trace, copied from the core's series: time [s], value [1] */
