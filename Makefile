@@ -45,7 +45,7 @@ BENCH_SRC := $(wildcard tests/bench/*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
 
-.PHONY: all deps lib run test check sanitize bench bench-accuracy stress figures fuzz install clean
+.PHONY: all deps lib run test check sanitize validate bench bench-accuracy stress figures fuzz install clean
 
 all: deps
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS)
@@ -92,6 +92,11 @@ test: deps
 	$(Q)BUILD=$(BUILD) sh tests/run.sh
 
 check: test
+
+# Longer physics validation (equilibrium depletion fit to 20 %, tracer drift):
+# several minutes on two cores.
+validate: lib $(BUILD)/tests/test_equilibrium
+	$(Q)VL_VALIDATE=1 $(BUILD)/tests/test_equilibrium 2>&1
 
 sanitize: deps
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" \
