@@ -24,7 +24,7 @@ CURSES_LIBS = $(shell pkg-config --libs ncursesw 2>/dev/null)
 CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null)
 
 # Determinism: no contraction into FMA, never -ffast-math.
-VL_CFLAGS := -std=gnu11 $(OPT) -g -Wall -Wextra -Wshadow -Wno-unused-parameter \
+VL_CFLAGS := -std=gnu11 $(OPT) -g -fopenmp -Wall -Wextra -Wshadow -Wno-unused-parameter \
              -ffp-contract=off -fno-fast-math -Icore -MMD -MP $(PC_CFLAGS) $(CFLAGS)
 VL_LIBS    = $(PC_LIBS) -lm
 

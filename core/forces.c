@@ -1,8 +1,8 @@
 /* forces.c -- every force at the current positions: gravity, drag, the two
  * plates and the sphere-sphere contacts of the neighbour list.
  *
- * One kernel per (tangential model, integrator) is generated from a single
- * inline body with compile-time flags and chosen once per world, so nothing
+ * One kernel per (tangential model, integrator) is generated from single
+ * inline bodies with compile-time flags and chosen once per world, so nothing
  * inside the pair loop branches on a scene option.
  *
  * Normal force: linear spring-dashpot F_n = k_n delta - gamma_n v_n, where
@@ -13,7 +13,15 @@
  *
  * Time levels (velocity Verlet): positions and the spring xi are at t + dt
  * (xi advanced with the half-step tangential velocity, like x); dashpots see
- * the half-step velocity (VERLET) or the predicted v(t) + dt a(t) (PREDICT). */
+ * the half-step velocity (VERLET) or the predicted v(t) + dt a(t) (PREDICT).
+ *
+ * Two ways through the pairs give the same bits. Serial: the half list, each
+ * pair once, its force added to j as it is found and to i at the end of i's
+ * row. Threaded: every sphere gathers its own force, first from the pairs
+ * (k, i), k < i, ascending (the reverse index), then from its own row; the
+ * pair is evaluated with the same arithmetic in both, so the sums run in the
+ * same order. The springs are then advanced in a separate pass by the rows'
+ * owners, so no thread reads a spring another is writing. */
 #include "internal.h"
 
 #include <math.h>
@@ -33,26 +41,44 @@ ALWAYS_INLINE bool cap_tangential(double ft[3], double mu_fn)
     return true;
 }
 
-/* Plates: bottom at zb moving at vzb, top at zb + gap. n is the plate normal
+/* Velocity sources of a kernel: the dashpots' (half-step or predicted). */
+typedef struct vsrc {
+    const double *vx, *vy, *vz, *wx, *wy, *wz;
+} vsrc;
+
+ALWAYS_INLINE vsrc damping_velocities(const vl_arrays *a, const int FRIC, const bool PRED)
+{
+    vsrc v;
+    v.vx = PRED ? a->px : a->vx;
+    v.vy = PRED ? a->py : a->vy;
+    v.vz = PRED ? a->pz : a->vz;
+    v.wx = FRIC == FRIC_NONE ? NULL : (PRED ? a->pwx : a->wx);
+    v.wy = FRIC == FRIC_NONE ? NULL : (PRED ? a->pwy : a->wy);
+    v.wz = FRIC == FRIC_NONE ? NULL : (PRED ? a->pwz : a->wz);
+    return v;
+}
+
+/* ------------------------------------------------------------------ plates */
+
+/* Plates: bottom at zb moving at vzb, top at zb + gap. nz is the plate normal
  * into the layer, rz the contact point's z offset from the centre. */
 ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta, double zb_v,
-                                 const double *vdx, const double *vdy, const double *vdz,
-                                 const double *wdx, const double *wdy, const int FRIC,
-                                 const bool acc)
+                                 const vsrc *vd, const int FRIC, const bool acc, double acc_out[3])
 {
     vl_arrays *a = &w->a;
     const vl_law *l = &w->wall[a->species[i]];
     const double nz = plate == VL_PLATE_BOTTOM ? 1.0 : -1.0;
     const double r = a->radius[i];
-    if (delta > l->delta_max) vl__fail(w, VL_ERR_NUMERIC, i, -1, "plate overlap", delta, l->delta_max);
-    double vn = nz * (vdz[i] - zb_v); /* > 0: moving away from the plate */
+    if (delta > l->delta_max)
+        vl__fail(w, VL_ERR_NUMERIC, i, -1, "plate overlap", delta, l->delta_max);
+    double vn = nz * (vd->vz[i] - zb_v); /* > 0: moving away from the plate */
     double fn = l->k_n * delta - l->gamma_n * vn;
     double ft[3] = { 0.0, 0.0, 0.0 };
     double vt[2] = { 0.0, 0.0 };
     if (FRIC != FRIC_NONE) {
         const double rz = -nz * r; /* contact point below (bottom) or above (top) */
-        vt[0] = vdx[i] + wdy[i] * rz;
-        vt[1] = vdy[i] - wdx[i] * rz;
+        vt[0] = vd->vx[i] + vd->wy[i] * rz;
+        vt[1] = vd->vy[i] - vd->wx[i] * rz;
         if (FRIC == FRIC_COULOMB) {
             ft[0] = -l->gamma_t * vt[0];
             ft[1] = -l->gamma_t * vt[1];
@@ -79,36 +105,31 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
     a->fz[i] += nz * fn;
     if (acc) {
         double fz = nz * fn;
-        w->work_plate_rel_J += w->dt * (ft[0] * vt[0] + ft[1] * vt[1] + fz * (vdz[i] - zb_v));
+        acc_out[0] += w->dt * (ft[0] * vt[0] + ft[1] * vt[1] + fz * (vd->vz[i] - zb_v));
         /* the plate receives -F; the work it does on the sphere is F . v_plate */
-        w->work_drive_J += w->dt * fz * zb_v;
-        w->elastic_J += 0.5 * l->k_n * delta * delta;
+        acc_out[1] += w->dt * fz * zb_v;
+        acc_out[2] += 0.5 * l->k_n * delta * delta;
         if (FRIC == FRIC_HISTORY) {
             const double *xi = &a->plate_xi[6 * i + 3 * plate];
-            w->elastic_J += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1]);
+            acc_out[2] += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1]);
         }
     }
 }
 
-ALWAYS_INLINE vl_code forces_body(vl_world *w, const int FRIC, const bool PRED, const bool acc)
+/* Gravity, drag and plates for spheres [b, e): sets f and the torque. */
+ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, const bool PRED,
+                               const bool acc)
 {
     vl_arrays *a = &w->a;
-    const size_t n = w->n;
-    const double *vdx = PRED ? a->px : a->vx, *vdy = PRED ? a->py : a->vy,
-                 *vdz = PRED ? a->pz : a->vz;
-    const double *wdx = FRIC == FRIC_NONE ? NULL : (PRED ? a->pwx : a->wx);
-    const double *wdy = FRIC == FRIC_NONE ? NULL : (PRED ? a->pwy : a->wy);
-    const double *wdz = FRIC == FRIC_NONE ? NULL : (PRED ? a->pwz : a->wz);
+    const vsrc vd = damping_velocities(a, FRIC, PRED);
     double zb, vzb;
     vl__plate(w, w->step, &zb, &vzb);
     const double zt = zb + w->gap, g = w->gravity;
-    if (acc) {
-        memset(w->virial, 0, sizeof w->virial);
-        w->elastic_J = 0.0;
-    }
-
-    /* body forces and plates, one sphere at a time */
-    for (size_t i = 0; i < n; i++) {
+    const double drag = w->param[VL_PARAM_DRAG_FORCE];
+    const int64_t ndrag = drag != 0.0 ? w->scene.measure.drag_count : 0;
+    double sums[3] = { 0.0, 0.0, 0.0 }; /* plate work rel., plate drive work, elastic */
+    double drag_work = 0.0;
+    for (size_t i = b; i < e; i++) {
         a->fx[i] = 0.0;
         a->fy[i] = 0.0;
         a->fz[i] = -a->mass[i] * g;
@@ -117,7 +138,7 @@ ALWAYS_INLINE vl_code forces_body(vl_world *w, const int FRIC, const bool PRED, 
         const double db = r - (z - zb), dt_ = r - (zt - z);
         if (db > 0.0) {
             if (!(z > zb)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z below the bottom plate", z, zb);
-            plate_contact(w, i, VL_PLATE_BOTTOM, db, vzb, vdx, vdy, vdz, wdx, wdy, FRIC, acc);
+            plate_contact(w, i, VL_PLATE_BOTTOM, db, vzb, &vd, FRIC, acc, sums);
         } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 1u)) {
             double *xi = &a->plate_xi[6 * i];
             xi[0] = xi[1] = xi[2] = 0.0;
@@ -125,40 +146,155 @@ ALWAYS_INLINE vl_code forces_body(vl_world *w, const int FRIC, const bool PRED, 
         }
         if (dt_ > 0.0) {
             if (!(z < zt)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z above the top plate", z, zt);
-            plate_contact(w, i, VL_PLATE_TOP, dt_, vzb, vdx, vdy, vdz, wdx, wdy, FRIC, acc);
+            plate_contact(w, i, VL_PLATE_TOP, dt_, vzb, &vd, FRIC, acc, sums);
         } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 2u)) {
             double *xi = &a->plate_xi[6 * i + 3];
             xi[0] = xi[1] = xi[2] = 0.0;
             a->plate_touch[i] &= (uint8_t)~2u;
         }
+        if (ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag) {
+            a->fx[i] += drag;
+            if (acc) drag_work += w->dt * drag * vd.vx[i];
+        }
     }
-    const double drag = w->param[VL_PARAM_DRAG_FORCE];
-    const int64_t ndrag = w->scene.measure.drag_count;
-    if (ndrag > 0 && drag != 0.0)
-        for (size_t i = 0; i < n; i++)
-            if (a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag) {
-                a->fx[i] += drag;
-                if (acc) w->work_drag_J += w->dt * drag * vdx[i];
-            }
+    if (acc) { /* only on serial steps: see vl__forces */
+        w->work_plate_rel_J += sums[0];
+        w->work_drive_J += sums[1];
+        w->elastic_J += sums[2];
+        w->work_drag_J += drag_work;
+    }
+}
 
-    /* sphere-sphere contacts over the half list */
-    const double lx = w->lx, ly = w->ly, dt = w->dt;
+/* ------------------------------------------------------------------- pairs */
+
+/* One pair (i, j), i < j, list entry p: the force on j (on i: minus it), the
+ * vector c = n x F_t (torque on each sphere s: -r_s c), and, for history,
+ * the spring after this step in xi_new. Returns false when not touching. */
+typedef struct pair_out {
+    double f[3], c[3];
+    double xi_new[3];
+    double fn, vn, vt[3], ft[3], delta, dx, dy;
+    const vl_law *law;
+} pair_out;
+
+ALWAYS_INLINE bool pair_eval(const vl_world *w, size_t i, uint32_t j, uint32_t p, const vsrc *vd,
+                             const int FRIC, const bool PRED, pair_out *o)
+{
+    const vl_arrays *a = &w->a;
+    const double dx = (a->x[j] - a->x[i]) + (double)a->pair_sx[p] * w->lx;
+    const double dy = (a->y[j] - a->y[i]) + (double)a->pair_sy[p] * w->ly;
+    const double dz = a->z[j] - a->z[i];
+    const double ri = a->radius[i], rj = a->radius[j], rsum = ri + rj;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 >= rsum * rsum) return false;
+    const vl_law *l = &w->law[a->species[i]][a->species[j]];
+    const double r = sqrt(r2), inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    const double delta = rsum - r;
+    /* relative velocity of j with respect to i */
+    const double vrx = vd->vx[j] - vd->vx[i], vry = vd->vy[j] - vd->vy[i],
+                 vrz = vd->vz[j] - vd->vz[i];
+    const double vn = vrx * nx + vry * ny + vrz * nz; /* > 0: separating */
+    const double fn = l->k_n * delta - l->gamma_n * vn; /* on j, along n */
+    o->f[0] = fn * nx; o->f[1] = fn * ny; o->f[2] = fn * nz;
+    o->fn = fn; o->vn = vn; o->delta = delta; o->dx = dx; o->dy = dy; o->law = l;
+    if (FRIC != FRIC_NONE) {
+        double *ft = o->ft, *vt = o->vt;
+        /* contact-point velocity: v_r - (r_i w_i + r_j w_j) x n */
+        const double sx = ri * vd->wx[i] + rj * vd->wx[j], sy = ri * vd->wy[i] + rj * vd->wy[j],
+                     sz = ri * vd->wz[i] + rj * vd->wz[j];
+        const double vcx = vrx - (sy * nz - sz * ny);
+        const double vcy = vry - (sz * nx - sx * nz);
+        const double vcz = vrz - (sx * ny - sy * nx);
+        const double vcn = vcx * nx + vcy * ny + vcz * nz;
+        vt[0] = vcx - vcn * nx; vt[1] = vcy - vcn * ny; vt[2] = vcz - vcn * nz;
+        if (FRIC == FRIC_COULOMB) {
+            ft[0] = -l->gamma_t * vt[0];
+            ft[1] = -l->gamma_t * vt[1];
+            ft[2] = -l->gamma_t * vt[2];
+            cap_tangential(ft, l->mu * fabs(fn));
+        } else {
+            double *xi = o->xi_new;
+            const double *old = &a->pair_xi[3 * (size_t)p];
+            xi[0] = old[0]; xi[1] = old[1]; xi[2] = old[2];
+            /* keep the spring in the tangent plane, length preserved */
+            double xn = xi[0] * nx + xi[1] * ny + xi[2] * nz;
+            double old2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+            if (old2 > 0.0) {
+                xi[0] -= xn * nx; xi[1] -= xn * ny; xi[2] -= xn * nz;
+                double new2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+                if (new2 > 0.0) {
+                    double s = sqrt(old2 / new2);
+                    xi[0] *= s; xi[1] *= s; xi[2] *= s;
+                }
+            }
+            /* advance with the half-step tangential velocity */
+            double hx, hy, hz;
+            if (PRED) {
+                const double ux = a->vx[j] - a->vx[i], uy = a->vy[j] - a->vy[i],
+                             uz = a->vz[j] - a->vz[i];
+                const double qx = ri * a->wx[i] + rj * a->wx[j],
+                             qy = ri * a->wy[i] + rj * a->wy[j],
+                             qz = ri * a->wz[i] + rj * a->wz[j];
+                hx = ux - (qy * nz - qz * ny);
+                hy = uy - (qz * nx - qx * nz);
+                hz = uz - (qx * ny - qy * nx);
+                double hn = hx * nx + hy * ny + hz * nz;
+                hx -= hn * nx; hy -= hn * ny; hz -= hn * nz;
+            } else {
+                hx = vt[0]; hy = vt[1]; hz = vt[2];
+            }
+            const double dt = w->dt;
+            xi[0] += hx * dt; xi[1] += hy * dt; xi[2] += hz * dt;
+            ft[0] = -l->k_t * xi[0] - l->gamma_t * vt[0];
+            ft[1] = -l->k_t * xi[1] - l->gamma_t * vt[1];
+            ft[2] = -l->k_t * xi[2] - l->gamma_t * vt[2];
+            if (cap_tangential(ft, l->mu * fabs(fn)) && l->k_t > 0.0) {
+                xi[0] = -(ft[0] + l->gamma_t * vt[0]) / l->k_t;
+                xi[1] = -(ft[1] + l->gamma_t * vt[1]) / l->k_t;
+                xi[2] = -(ft[2] + l->gamma_t * vt[2]) / l->k_t;
+            }
+        }
+        o->f[0] += ft[0]; o->f[1] += ft[1]; o->f[2] += ft[2];
+        o->c[0] = ny * ft[2] - nz * ft[1];
+        o->c[1] = nz * ft[0] - nx * ft[2];
+        o->c[2] = nx * ft[1] - ny * ft[0];
+    }
+    return true;
+}
+
+/* The row owner's checks and counts for a touching pair. */
+ALWAYS_INLINE void pair_health(vl_world *w, size_t i, uint32_t j, const pair_out *o,
+                               uint64_t *contacts, double *worst)
+{
+    const vl_arrays *a = &w->a;
+    (*contacts)++;
+    if (o->delta > o->law->delta_max)
+        vl__fail(w, VL_ERR_NUMERIC, i, j, "overlap", o->delta, o->law->delta_max);
+    const double ri = a->radius[i], rj = a->radius[j];
+    const double ratio = o->delta / (ri < rj ? ri : rj);
+    if (ratio > *worst) *worst = ratio;
+}
+
+/* Serial: the half list, scattering to j. */
+ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, const bool acc)
+{
+    vl_arrays *a = &w->a;
+    const size_t n = w->n;
+    const vsrc vd = damping_velocities(a, FRIC, PRED);
     uint64_t contacts = 0;
     double worst = w->counters.max_overlap_ratio;
+    double work = 0.0, elastic = 0.0;
     for (size_t i = 0; i < n; i++) {
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         if (pb == pe) continue;
-        const double xi_ = a->x[i], yi = a->y[i], zi = a->z[i], ri = a->radius[i];
+        const double ri = a->radius[i];
         const int si = a->species[i];
         double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
         for (uint32_t p = pb; p < pe; p++) {
             const uint32_t j = a->pair_j[p];
-            const double dx = (a->x[j] - xi_) + (double)a->pair_sx[p] * lx;
-            const double dy = (a->y[j] - yi) + (double)a->pair_sy[p] * ly;
-            const double dz = a->z[j] - zi;
-            const double rj = a->radius[j], rsum = ri + rj;
-            const double r2 = dx * dx + dy * dy + dz * dz;
-            if (r2 >= rsum * rsum) {
+            pair_out o;
+            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, &o)) {
                 if (FRIC == FRIC_HISTORY && a->pair_touch[p]) {
                     double *xi = &a->pair_xi[3 * (size_t)p];
                     xi[0] = xi[1] = xi[2] = 0.0;
@@ -166,120 +302,158 @@ ALWAYS_INLINE vl_code forces_body(vl_world *w, const int FRIC, const bool PRED, 
                 }
                 continue;
             }
-            contacts++;
-            const vl_law *l = &w->law[si][a->species[j]];
-            const double r = sqrt(r2), inv_r = 1.0 / r;
-            const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-            const double delta = rsum - r;
-            if (delta > l->delta_max) vl__fail(w, VL_ERR_NUMERIC, i, j, "overlap", delta, l->delta_max);
-            const double ratio = delta / (ri < rj ? ri : rj);
-            if (ratio > worst) worst = ratio;
-            /* relative velocity of j with respect to i */
-            const double vrx = vdx[j] - vdx[i], vry = vdy[j] - vdy[i], vrz = vdz[j] - vdz[i];
-            const double vn = vrx * nx + vry * ny + vrz * nz; /* > 0: separating */
-            const double fn = l->k_n * delta - l->gamma_n * vn; /* on j, along n */
-            double fx = fn * nx, fy = fn * ny, fz = fn * nz;
-            double ft[3] = { 0.0, 0.0, 0.0 }, vt[3] = { 0.0, 0.0, 0.0 };
-            if (FRIC != FRIC_NONE) {
-                /* contact-point velocity: v_r - (r_i w_i + r_j w_j) x n */
-                const double sx = ri * wdx[i] + rj * wdx[j], sy = ri * wdy[i] + rj * wdy[j],
-                             sz = ri * wdz[i] + rj * wdz[j];
-                const double vcx = vrx - (sy * nz - sz * ny);
-                const double vcy = vry - (sz * nx - sx * nz);
-                const double vcz = vrz - (sx * ny - sy * nx);
-                const double vcn = vcx * nx + vcy * ny + vcz * nz;
-                vt[0] = vcx - vcn * nx; vt[1] = vcy - vcn * ny; vt[2] = vcz - vcn * nz;
-                if (FRIC == FRIC_COULOMB) {
-                    ft[0] = -l->gamma_t * vt[0];
-                    ft[1] = -l->gamma_t * vt[1];
-                    ft[2] = -l->gamma_t * vt[2];
-                    cap_tangential(ft, l->mu * fabs(fn));
-                } else {
-                    double *xi = &a->pair_xi[3 * (size_t)p];
-                    a->pair_touch[p] = 1;
-                    /* keep the spring in the tangent plane, length preserved */
-                    double xn = xi[0] * nx + xi[1] * ny + xi[2] * nz;
-                    double old2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-                    if (old2 > 0.0) {
-                        xi[0] -= xn * nx; xi[1] -= xn * ny; xi[2] -= xn * nz;
-                        double new2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-                        if (new2 > 0.0) {
-                            double s = sqrt(old2 / new2);
-                            xi[0] *= s; xi[1] *= s; xi[2] *= s;
-                        }
-                    }
-                    /* advance with the half-step tangential velocity */
-                    double hx, hy, hz;
-                    if (PRED) {
-                        const double ux = a->vx[j] - a->vx[i], uy = a->vy[j] - a->vy[i],
-                                     uz = a->vz[j] - a->vz[i];
-                        const double qx = ri * a->wx[i] + rj * a->wx[j],
-                                     qy = ri * a->wy[i] + rj * a->wy[j],
-                                     qz = ri * a->wz[i] + rj * a->wz[j];
-                        hx = ux - (qy * nz - qz * ny);
-                        hy = uy - (qz * nx - qx * nz);
-                        hz = uz - (qx * ny - qy * nx);
-                        double hn = hx * nx + hy * ny + hz * nz;
-                        hx -= hn * nx; hy -= hn * ny; hz -= hn * nz;
-                    } else {
-                        hx = vt[0]; hy = vt[1]; hz = vt[2];
-                    }
-                    xi[0] += hx * dt; xi[1] += hy * dt; xi[2] += hz * dt;
-                    ft[0] = -l->k_t * xi[0] - l->gamma_t * vt[0];
-                    ft[1] = -l->k_t * xi[1] - l->gamma_t * vt[1];
-                    ft[2] = -l->k_t * xi[2] - l->gamma_t * vt[2];
-                    if (cap_tangential(ft, l->mu * fabs(fn)) && l->k_t > 0.0) {
-                        xi[0] = -(ft[0] + l->gamma_t * vt[0]) / l->k_t;
-                        xi[1] = -(ft[1] + l->gamma_t * vt[1]) / l->k_t;
-                        xi[2] = -(ft[2] + l->gamma_t * vt[2]) / l->k_t;
-                    }
-                }
-                fx += ft[0]; fy += ft[1]; fz += ft[2];
-                /* torques: both spheres get -r (n x F_t) */
-                const double cx = ny * ft[2] - nz * ft[1];
-                const double cy = nz * ft[0] - nx * ft[2];
-                const double cz = nx * ft[1] - ny * ft[0];
-                txi -= ri * cx; tyi -= ri * cy; tzi -= ri * cz;
-                a->tx[j] -= rj * cx; a->ty[j] -= rj * cy; a->tz[j] -= rj * cz;
+            pair_health(w, i, j, &o, &contacts, &worst);
+            if (FRIC == FRIC_HISTORY) {
+                double *xi = &a->pair_xi[3 * (size_t)p];
+                xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
+                a->pair_touch[p] = 1;
             }
-            fxi -= fx; fyi -= fy; fzi -= fz;
-            a->fx[j] += fx; a->fy[j] += fy; a->fz[j] += fz;
+            const double rj = a->radius[j];
+            if (FRIC != FRIC_NONE) {
+                txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2];
+                a->tx[j] -= rj * o.c[0]; a->ty[j] -= rj * o.c[1]; a->tz[j] -= rj * o.c[2];
+            }
+            fxi -= o.f[0]; fyi -= o.f[1]; fzi -= o.f[2];
+            a->fx[j] += o.f[0]; a->fy[j] += o.f[1]; a->fz[j] += o.f[2];
             if (acc) {
-                w->virial[si][a->species[j]] += dx * fx + dy * fy;
-                w->work_pairs_J += dt * (fn * vn + ft[0] * vt[0] + ft[1] * vt[1] + ft[2] * vt[2]);
-                w->elastic_J += 0.5 * l->k_n * delta * delta;
+                const vl_law *l = o.law;
+                w->virial[si][a->species[j]] += o.dx * o.f[0] + o.dy * o.f[1];
+                double pw = o.fn * o.vn;
+                if (FRIC != FRIC_NONE)
+                    pw += o.ft[0] * o.vt[0] + o.ft[1] * o.vt[1] + o.ft[2] * o.vt[2];
+                work += w->dt * pw;
+                elastic += 0.5 * l->k_n * o.delta * o.delta;
                 if (FRIC == FRIC_HISTORY) {
-                    const double *xi = &a->pair_xi[3 * (size_t)p];
-                    w->elastic_J += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+                    const double *xi = o.xi_new;
+                    elastic += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
                 }
             }
         }
         a->fx[i] += fxi; a->fy[i] += fyi; a->fz[i] += fzi;
         if (FRIC != FRIC_NONE) { a->tx[i] += txi; a->ty[i] += tyi; a->tz[i] += tzi; }
     }
+    if (acc) {
+        w->work_pairs_J += work;
+        w->elastic_J += elastic;
+    }
     w->counters.contacts = contacts;
     w->counters.max_overlap_ratio = worst;
-    return w->status.code;
 }
 
-#define KERNEL(name, FRIC, PRED)                                                   \
-    static vl_code name(vl_world *w)                                               \
-    {                                                                              \
-        return w->accumulate ? forces_body(w, FRIC, PRED, true)                    \
-                             : forces_body(w, FRIC, PRED, false);                  \
+/* Threaded, spheres [b, e): each gathers its own force in the serial order.
+ * Returns the contacts of these rows; raises *worst to their largest ratio. */
+ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int FRIC,
+                                    const bool PRED, double *worst)
+{
+    vl_arrays *a = &w->a;
+    const vsrc vd = damping_velocities(a, FRIC, PRED);
+    uint64_t contacts = 0;
+    for (size_t i = b; i < e; i++) {
+        const double ri = a->radius[i];
+        /* pairs (k, i), k < i, in the order the serial rows reach them */
+        double fx = a->fx[i], fy = a->fy[i], fz = a->fz[i];
+        double tx = 0.0, ty = 0.0, tz = 0.0;
+        if (FRIC != FRIC_NONE) { tx = a->tx[i]; ty = a->ty[i]; tz = a->tz[i]; }
+        for (uint32_t q = a->rev_first[i]; q < a->rev_first[i + 1]; q++) {
+            const uint32_t p = a->rev_pair[q], k = a->rev_row[q];
+            pair_out o;
+            if (!pair_eval(w, k, (uint32_t)i, p, &vd, FRIC, PRED, &o)) continue;
+            if (FRIC != FRIC_NONE) { tx -= ri * o.c[0]; ty -= ri * o.c[1]; tz -= ri * o.c[2]; }
+            fx += o.f[0]; fy += o.f[1]; fz += o.f[2];
+        }
+        /* own row, summed apart and added at the end, as in the serial loop */
+        double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+            const uint32_t j = a->pair_j[p];
+            pair_out o;
+            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, &o)) continue;
+            pair_health(w, i, j, &o, &contacts, worst);
+            if (FRIC != FRIC_NONE) { txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2]; }
+            fxi -= o.f[0]; fyi -= o.f[1]; fzi -= o.f[2];
+        }
+        if (a->pair_first[i] != a->pair_first[i + 1]) {
+            fx += fxi; fy += fyi; fz += fzi;
+            if (FRIC != FRIC_NONE) { tx += txi; ty += tyi; tz += tzi; }
+        }
+        a->fx[i] = fx; a->fy[i] = fy; a->fz[i] = fz;
+        if (FRIC != FRIC_NONE) { a->tx[i] = tx; a->ty[i] = ty; a->tz[i] = tz; }
     }
-KERNEL(k_none, FRIC_NONE, false)
-KERNEL(k_coulomb, FRIC_COULOMB, false)
-KERNEL(k_history, FRIC_HISTORY, false)
-KERNEL(k_none_p, FRIC_NONE, true)
-KERNEL(k_coulomb_p, FRIC_COULOMB, true)
-KERNEL(k_history_p, FRIC_HISTORY, true)
+    return contacts;
+}
 
-typedef vl_code (*kernel_fn)(vl_world *);
-static const kernel_fn kernels[2][3] = { { k_none, k_coulomb, k_history },
-                                         { k_none_p, k_coulomb_p, k_history_p } };
+/* Threaded, rows [b, e): advance the springs (after every sphere gathered). */
+ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool PRED)
+{
+    vl_arrays *a = &w->a;
+    const vsrc vd = damping_velocities(a, FRIC_HISTORY, PRED);
+    for (size_t i = b; i < e; i++)
+        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+            double *xi = &a->pair_xi[3 * (size_t)p];
+            pair_out o;
+            if (!pair_eval(w, i, a->pair_j[p], p, &vd, FRIC_HISTORY, PRED, &o)) {
+                if (a->pair_touch[p]) {
+                    xi[0] = xi[1] = xi[2] = 0.0;
+                    a->pair_touch[p] = 0;
+                }
+                continue;
+            }
+            xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
+            a->pair_touch[p] = 1;
+        }
+}
 
-vl_code vl__forces(vl_world *w)
+/* ----------------------------------------------------------------- kernels */
+
+#define KERNELS(suffix, FRIC, PRED)                                                    \
+    static vl_code serial_##suffix(vl_world *w)                                        \
+    {                                                                                  \
+        if (w->accumulate) {                                                           \
+            memset(w->virial, 0, sizeof w->virial);                                    \
+            w->elastic_J = 0.0;                                                        \
+            w->pass = VL_PASS_PLATES;                                                  \
+            body_plates(w, 0, w->n, FRIC, PRED, true);                                 \
+            w->pass = VL_PASS_PAIRS;                                                   \
+            pairs_serial(w, FRIC, PRED, true);                                         \
+        } else {                                                                       \
+            w->pass = VL_PASS_PLATES;                                                  \
+            body_plates(w, 0, w->n, FRIC, PRED, false);                                \
+            w->pass = VL_PASS_PAIRS;                                                   \
+            pairs_serial(w, FRIC, PRED, false);                                        \
+        }                                                                              \
+        return w->status.code;                                                         \
+    }                                                                                  \
+    static void plates_##suffix(vl_world *w, size_t b, size_t e)                       \
+    {                                                                                  \
+        body_plates(w, b, e, FRIC, PRED, false);                                       \
+    }                                                                                  \
+    static uint64_t gather_##suffix(vl_world *w, size_t b, size_t e, double *worst)    \
+    {                                                                                  \
+        return pairs_gather(w, b, e, FRIC, PRED, worst);                               \
+    }
+KERNELS(none, FRIC_NONE, false)
+KERNELS(coulomb, FRIC_COULOMB, false)
+KERNELS(history, FRIC_HISTORY, false)
+KERNELS(none_p, FRIC_NONE, true)
+KERNELS(coulomb_p, FRIC_COULOMB, true)
+KERNELS(history_p, FRIC_HISTORY, true)
+
+static void springs_v(vl_world *w, size_t b, size_t e) { springs_advance(w, b, e, false); }
+static void springs_p(vl_world *w, size_t b, size_t e) { springs_advance(w, b, e, true); }
+
+typedef struct kernel {
+    vl_code (*serial)(vl_world *);
+    void (*plates)(vl_world *, size_t, size_t);
+    uint64_t (*gather)(vl_world *, size_t, size_t, double *);
+    void (*springs)(vl_world *, size_t, size_t); /* NULL: no history */
+} kernel;
+
+#define K(s, sp) { serial_##s, plates_##s, gather_##s, sp }
+static const kernel kernels[2][3] = {
+    { K(none, NULL), K(coulomb, NULL), K(history, springs_v) },
+    { K(none_p, NULL), K(coulomb_p, NULL), K(history_p, springs_p) },
+};
+
+static const kernel *kernel_of(vl_world *w)
 {
     if (w->kernel < 0) {
         const vl_scene *s = &w->scene;
@@ -287,5 +461,20 @@ vl_code vl__forces(vl_world *w)
                    : s->tangential == VL_TANGENTIAL_HISTORY ? FRIC_HISTORY : FRIC_COULOMB;
         w->kernel = 3 * (s->integrator == VL_INTEGRATOR_VERLET_PREDICT) + fric;
     }
-    return kernels[w->kernel / 3][w->kernel % 3](w);
+    return &kernels[w->kernel / 3][w->kernel % 3];
+}
+
+vl_code vl__forces(vl_world *w) { return kernel_of(w)->serial(w); }
+
+void vl__forces_plates(vl_world *w, size_t b, size_t e) { kernel_of(w)->plates(w, b, e); }
+
+uint64_t vl__forces_gather(vl_world *w, size_t b, size_t e, double *worst)
+{
+    return kernel_of(w)->gather(w, b, e, worst);
+}
+
+void vl__forces_springs(vl_world *w, size_t b, size_t e)
+{
+    const kernel *k = kernel_of(w);
+    if (k->springs) k->springs(w, b, e);
 }

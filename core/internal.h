@@ -18,6 +18,7 @@
 #define VL_PAIRS_MEANFIELD_FACTOR 4.0 /* automatic pair capacity: x ideal-gas pairs ... */
 #define VL_PAIRS_PER_PARTICLE 8.0     /* ... + this many per sphere */
 #define VL_HISTORY_FRACTION 4         /* contacts carried over a rebuild <= pairs / this */
+enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* w->pass */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
 
@@ -58,6 +59,10 @@ typedef struct vl_arrays {
     double *pair_xi;        /* history: 3 per pair [m] */
     uint8_t *pair_touch;    /* history: 1 while the pair's spring is nonzero */
     uint8_t *plate_touch;   /* history: bit 0 bottom, bit 1 top plate spring nonzero */
+    /* reverse index: the pairs (k, i), k < i, of sphere i, ascending k */
+    uint32_t *rev_first;    /* [n + 1] */
+    uint32_t *rev_pair;     /* [pair_cap] entry p in row k */
+    uint32_t *rev_row;      /* [pair_cap] k */
     /* springs of the pairs in contact before a rebuild, by old slots, ascending */
     struct vl_old_contact *old;
     /* cells and reordering scratch */
@@ -113,6 +118,10 @@ struct vl_world {
     /* contact sums the kernels add when `accumulate` is set for the step
      * (a sample step of the pressure, or every step of the energy balance) */
     bool accumulate;
+    int pass;                   /* the step's pass now running: failures of an earlier
+                                   pass, then of a lower slot, are the ones reported */
+    int fail_pass;
+    int64_t fail_slot, fail_other;
     double virial[VL_MAX_SPECIES][VL_MAX_SPECIES]; /* sum (x F_x + y F_y) per pair type [J] */
     double work_pairs_J;        /* running: int F . v_rel dt over sphere contacts [J] */
     double work_plate_rel_J;    /* running: int F . (v_c - v_plate) dt at plate contacts [J] */
@@ -132,6 +141,12 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base);
 
 void vl__rebuild(vl_world *w);        /* neighbour.c: wrap, reorder, list, move history */
 vl_code vl__forces(vl_world *w);      /* forces.c: all forces at the current positions */
+/* The threaded step's passes over spheres [b, e) (forces.c): gravity, drag and
+ * plates, then the gathered pair forces (all threads' plates done or not: a
+ * sphere reads only its own); after a barrier, the springs. */
+void vl__forces_plates(vl_world *w, size_t b, size_t e);
+uint64_t vl__forces_gather(vl_world *w, size_t b, size_t e, double *worst_ratio);
+void vl__forces_springs(vl_world *w, size_t b, size_t e);
 void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
 
 /* The health checks record the first failure. */

@@ -96,6 +96,7 @@ void vl__rebuild(vl_world *w)
     vl_arrays *a = &w->a;
     const size_t n = w->n;
     const bool history = a->pair_xi != NULL;
+    w->pass = VL_PASS_REBUILD;
     size_t n_old = 0;
     if (history) { /* keep the springs in contact, in the old slot numbering;
                       rows and their partners ascend, so the list is sorted */
@@ -182,6 +183,18 @@ void vl__rebuild(vl_world *w)
                 a->pair_touch[p] = h != NULL;
             }
     }
+    /* reverse index, filled in row order so each sphere's list ascends */
+    memset(a->rev_first, 0, (n + 1) * sizeof(uint32_t));
+    for (size_t p = 0; p < np; p++) a->rev_first[a->pair_j[p] + 1]++;
+    for (size_t i = 0; i < n; i++) a->rev_first[i + 1] += a->rev_first[i];
+    for (size_t i = 0; i < n; i++) /* rev_first[j] runs as j's fill pointer */
+        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+            uint32_t q = a->rev_first[a->pair_j[p]]++;
+            a->rev_pair[q] = p;
+            a->rev_row[q] = (uint32_t)i;
+        }
+    for (size_t i = n; i > 0; i--) a->rev_first[i] = a->rev_first[i - 1];
+    a->rev_first[0] = 0;
     memcpy(a->x0, a->x, n * sizeof(double));
     memcpy(a->y0, a->y, n * sizeof(double));
     memcpy(a->z0, a->z, n * sizeof(double));

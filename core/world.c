@@ -6,6 +6,13 @@
 #include <stdio.h>
 #include <string.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#else
+static inline int omp_get_thread_num(void) { return 0; }
+static inline int omp_get_num_threads(void) { return 1; }
+#endif
+
 /* ------------------------------------------------------------------ layout */
 
 static size_t align_up(size_t v) { return (v + (VL_WORLD_ALIGN - 1)) & ~(size_t)(VL_WORLD_ALIGN - 1); }
@@ -95,6 +102,8 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.image_x, n, int32_t); TAKE(a.image_y, n, int32_t);
     TAKE(a.pair_first, n + 1, uint32_t); TAKE(a.pair_j, cap, uint32_t);
     TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
+    TAKE(a.rev_first, n + 1, uint32_t); TAKE(a.rev_pair, cap, uint32_t);
+    TAKE(a.rev_row, cap, uint32_t);
     if (history) {
         TAKE(a.pair_xi, 3 * cap, double);
         TAKE(a.pair_touch, cap, uint8_t);
@@ -125,10 +134,20 @@ size_t vl_world_size(const vl_scene *s)
 
 /* --------------------------------------------------------------- failures */
 
-void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
-              double value, double limit)
+/* Keeps the failure the serial loops meet first: an earlier pass, then a lower
+ * slot, then a lower partner; threads may report in any order. */
+static void record_failure(vl_world *w, vl_code code, size_t slot, int64_t other_slot,
+                           const char *quantity, double value, double limit)
 {
-    if (w->status.code != VL_OK) return; /* keep the first */
+    int64_t s = (int64_t)slot;
+    if (w->status.code != VL_OK &&
+        (w->fail_pass < w->pass ||
+         (w->fail_pass == w->pass &&
+          (w->fail_slot < s || (w->fail_slot == s && w->fail_other <= other_slot)))))
+        return;
+    w->fail_pass = w->pass;
+    w->fail_slot = s;
+    w->fail_other = other_slot;
     vl_status *st = &w->status;
     st->code = code;
     st->step = w->step;
@@ -147,6 +166,13 @@ void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const 
                  "%s at step %llu: particle %lld, %s = %.6g (limit %.6g)%s", vl_code_name(code),
                  (unsigned long long)st->step, (long long)st->particle, quantity, st->value,
                  limit, isfinite(value) ? "" : " (not finite)");
+}
+
+void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
+              double value, double limit)
+{
+#pragma omp critical(vl_fail)
+    record_failure(w, code, slot, other_slot, quantity, value, limit);
 }
 
 static vl_status status_of(vl_code code, const char *fmt, const char *arg)
@@ -382,14 +408,19 @@ static void kick3(size_t n, double h, double *restrict vx, double *restrict vy,
     }
 }
 
-/* Half kick of velocities (and spins) by the current forces. */
-static void kick(vl_world *w, bool spin)
+/* Half kick of velocities (and spins) of spheres [b, e) by the current forces. */
+static void kick_range(vl_world *w, bool spin, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
     const double h = 0.5 * w->dt;
-    kick3(w->n, h, a->vx, a->vy, a->vz, a->fx, a->fy, a->fz, a->inv_mass);
-    if (spin) kick3(w->n, h, a->wx, a->wy, a->wz, a->tx, a->ty, a->tz, a->inv_inertia);
+    kick3(e - b, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
+          a->inv_mass + b);
+    if (spin)
+        kick3(e - b, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
+              a->inv_inertia + b);
 }
+
+static void kick(vl_world *w, bool spin) { kick_range(w, spin, 0, w->n); }
 
 /* Two half kicks in one pass: the same two roundings as two passes. */
 static void kick3_twice(size_t n, double h, double *restrict vx, double *restrict vy,
@@ -429,22 +460,24 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double *r
 }
 
 /* Opening half kick (with `closing`, also the previous step's closing half
- * kick) and drift by dt. */
-static void kick_drift(vl_world *w, bool spin, bool closing, bool *too_fast, bool *rebuild)
+ * kick) and drift by dt of spheres [b, e). Returns drift3's flags. */
+static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
     const double h = 0.5 * w->dt;
-    const size_t n = w->n;
+    const size_t m = e - b;
     if (closing) {
-        kick3_twice(n, h, a->vx, a->vy, a->vz, a->fx, a->fy, a->fz, a->inv_mass);
-        if (spin) kick3_twice(n, h, a->wx, a->wy, a->wz, a->tx, a->ty, a->tz, a->inv_inertia);
+        kick3_twice(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
+                    a->inv_mass + b);
+        if (spin)
+            kick3_twice(m, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
+                        a->inv_inertia + b);
     } else {
-        kick(w, spin);
+        kick_range(w, spin, b, e);
     }
-    int f = drift3(n, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin, a->x, a->y,
-                   a->z, a->vx, a->vy, a->vz, a->x0, a->y0, a->z0);
-    *too_fast = (f & 1) != 0;
-    *rebuild = (f & 2) != 0;
+    return drift3(m, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin, a->x + b,
+                  a->y + b, a->z + b, a->vx + b, a->vy + b, a->vz + b, a->x0 + b, a->y0 + b,
+                  a->z0 + b);
 }
 
 /* After a too-fast move: undo the drift so the state stays finite, and name
@@ -467,21 +500,23 @@ static void fail_too_fast(vl_world *w)
             a->vx[i] = a->vy[i] = a->vz[i] = 0.0;
         }
     }
+    w->pass = VL_PASS_DRIFT;
     vl__fail(w, VL_ERR_NUMERIC, wi, -1, "speed", sqrt(worst), w->step_limit / dt);
 }
 
-static void predict(vl_world *w, bool spin)
+/* Predicted v(t+dt) ~ v(t+dt/2) + dt/2 a(t) for spheres [b, e). */
+static void predict_range(vl_world *w, bool spin, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
     const double h = 0.5 * w->dt;
-    for (size_t i = 0; i < w->n; i++) {
+    for (size_t i = b; i < e; i++) {
         double s = h * a->inv_mass[i];
         a->px[i] = a->vx[i] + s * a->fx[i];
         a->py[i] = a->vy[i] + s * a->fy[i];
         a->pz[i] = a->vz[i] + s * a->fz[i];
     }
     if (spin)
-        for (size_t i = 0; i < w->n; i++) {
+        for (size_t i = b; i < e; i++) {
             double s = h * a->inv_inertia[i];
             a->pwx[i] = a->wx[i] + s * a->tx[i];
             a->pwy[i] = a->wy[i] + s * a->ty[i];
@@ -497,25 +532,28 @@ static bool sample_due(const vl_world *w)
     return (double)w->step * w->dt >= w->scene.warmup_s;
 }
 
-vl_code vl_world_step(vl_world *w, uint64_t nsteps)
+/* Contact sums: every step for the energy balance, sample steps for P. */
+static bool accumulate_due(const vl_world *w)
 {
-    if (w->status.code != VL_OK) return w->status.code;
+    return w->scene.measure.energy || (w->scene.measure.pressure && sample_due(w));
+}
+
+static vl_code step_serial(vl_world *w, uint64_t nsteps)
+{
     const bool spin = w->a.tx != NULL;
     const bool pred = w->a.px != NULL;
     bool pending = false; /* the closing half kick of the previous step is due */
     for (uint64_t k = 0; k < nsteps; k++) {
-        bool too_fast, rebuild;
-        kick_drift(w, spin, pending, &too_fast, &rebuild);
+        int f = kick_drift_range(w, spin, pending, 0, w->n);
         pending = false;
-        if (too_fast) {
+        if (f & 1) {
             fail_too_fast(w);
             return w->status.code;
         }
         w->step++;
-        if (pred) predict(w, spin); /* v(t+dt) ~ v(t+dt/2) + dt/2 a(t) */
-        if (rebuild || w->need_rebuild) vl__rebuild(w);
-        /* contact sums: every step for the energy balance, sample steps for P */
-        w->accumulate = w->scene.measure.energy || (w->scene.measure.pressure && sample_due(w));
+        if (pred) predict_range(w, spin, 0, w->n);
+        if ((f & 2) || w->need_rebuild) vl__rebuild(w);
+        w->accumulate = accumulate_due(w);
         vl_code c = vl__forces(w);
         if (c != VL_OK) {
             kick(w, spin);
@@ -529,6 +567,96 @@ vl_code vl_world_step(vl_world *w, uint64_t nsteps)
         }
     }
     return VL_OK;
+}
+
+/* The same step on several threads, with the same bits: every pass splits
+ * the spheres into contiguous ranges; a sphere's force is gathered in the
+ * serial order (forces.c); what is serial anyway (rebuild, sampling, steps
+ * that accumulate contact sums) runs on one thread between barriers. */
+static vl_code step_threads(vl_world *w, uint64_t nsteps)
+{
+    const bool spin = w->a.tx != NULL;
+    const bool pred = w->a.px != NULL;
+    const bool history = w->a.pair_xi != NULL;
+    const int nt = w->scene.threads;
+    int flags[VL_MAX_THREADS];
+    uint64_t contacts[VL_MAX_THREADS];
+    double worst[VL_MAX_THREADS];
+    bool pending = false, stop = false, serial_forces = false;
+#pragma omp parallel num_threads(nt)
+    {
+        const int t = omp_get_thread_num(), tn = omp_get_num_threads();
+        const size_t b = w->n * (size_t)t / (size_t)tn, e = w->n * (size_t)(t + 1) / (size_t)tn;
+        for (uint64_t k = 0; k < nsteps; k++) {
+            flags[t] = kick_drift_range(w, spin, pending, b, e);
+#pragma omp barrier
+#pragma omp single
+            {
+                int f = 0;
+                for (int u = 0; u < tn; u++) f |= flags[u];
+                pending = false;
+                if (f & 1) {
+                    fail_too_fast(w);
+                    stop = true;
+                } else {
+                    w->step++;
+                    if ((f & 2) || w->need_rebuild) vl__rebuild(w);
+                    w->accumulate = accumulate_due(w);
+                    serial_forces = w->accumulate;
+                }
+            }
+            if (stop) break;
+            if (pred) { /* elementwise: the same before or after a reordering */
+                predict_range(w, spin, b, e);
+#pragma omp barrier
+            }
+            if (serial_forces) {
+#pragma omp single
+                vl__forces(w);
+            } else {
+                worst[t] = 0.0;
+                w->pass = VL_PASS_PLATES;
+                vl__forces_plates(w, b, e);
+                contacts[t] = vl__forces_gather(w, b, e, &worst[t]);
+                if (history) {
+#pragma omp barrier
+                    vl__forces_springs(w, b, e);
+                }
+#pragma omp barrier
+            }
+#pragma omp single
+            {
+                if (!serial_forces) {
+                    uint64_t c = 0;
+                    double m = w->counters.max_overlap_ratio;
+                    for (int u = 0; u < tn; u++) {
+                        c += contacts[u];
+                        if (worst[u] > m) m = worst[u];
+                    }
+                    w->counters.contacts = c;
+                    w->counters.max_overlap_ratio = m;
+                }
+                if (w->status.code != VL_OK) {
+                    kick(w, spin);
+                    stop = true;
+                } else if (k + 1 == nsteps || sample_due(w)) {
+                    kick(w, spin);
+                    if (sample_due(w)) vl__obs_sample(w);
+                } else {
+                    pending = true;
+                }
+            }
+            if (stop) break;
+        }
+    }
+    return w->status.code;
+}
+
+vl_code vl_world_step(vl_world *w, uint64_t nsteps)
+{
+    if (w->status.code != VL_OK) return w->status.code;
+    if (w->scene.threads > 1 && nsteps > 1) return step_threads(w, nsteps);
+    return step_serial(w, nsteps);
 }
 
 const vl_status *vl_world_status(const vl_world *w) { return &w->status; }
