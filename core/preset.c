@@ -542,6 +542,15 @@ static int inactive(const vl_scene *s, const key_def *k)
     return 0;
 }
 
+/* The shortest %g form that reads back to the same bits (15..17 digits). */
+static void shortest(double x, char *buf, size_t len)
+{
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(buf, len, "%.*g", digits, x);
+        if (strtod(buf, NULL) == x) return;
+    }
+}
+
 size_t vl_preset_write(const vl_scene *s, char *buf, size_t len)
 {
     out_buf o = { buf, len, 0 };
@@ -560,7 +569,9 @@ size_t vl_preset_write(const vl_scene *s, char *buf, size_t len)
         case KK_REAL: {
             double x;
             memcpy(&x, field, sizeof x);
-            out(&o, "%s = %.17g\n", k->name, x); /* 17 digits: reads back to the same bits */
+            char num[40];
+            shortest(x, num, sizeof num); /* reads back to the same bits */
+            out(&o, "%s = %s\n", k->name, num);
             break;
         }
         case KK_INT:

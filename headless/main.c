@@ -244,10 +244,19 @@ static int key_line(const char *text, const char *section, const char *key)
 
 /* Prefixes a vl_scene_check message with file:line when it starts with a
  * "section.key" the preset gives. */
-static int scene_error(const char *path, const char *text, const char *why)
+static int scene_error(const args *a, const char *path, const char *text, const char *why)
 {
     char section[32], key[64];
     if (text && sscanf(why, "%31[a-z].%63[a-z_] =", section, key) == 2) {
+        /* the last --set of that key is where the value came from */
+        char full[100];
+        snprintf(full, sizeof full, "%s.%s", section, key);
+        for (int i = a->n_sets - 1; i >= 0; i--) {
+            const char *v = a->sets[i];
+            size_t fl = strlen(full);
+            if (!strncmp(v, full, fl) && (v[fl] == '=' || v[fl] == ' '))
+                return fail(HL_EXIT_INPUT, "--set %s: %s", v, why);
+        }
         int line = key_line(text, section, key);
         if (line) return fail(HL_EXIT_INPUT, "%s:%d: %s", path, line, why);
     }
@@ -326,7 +335,7 @@ static int alloc_world(run *r)
     if (!r->mem) return fail(HL_EXIT_INPUT, "cannot allocate %zu bytes for the world", bytes);
     vl_status st;
     r->w = vl_world_init(r->mem, rounded, &r->scene, &st);
-    if (!r->w) return fail(HL_EXIT_INPUT, "%s: %s: %s", r->preset_path, vl_code_name(st.code), st.message);
+    if (!r->w) return fail(HL_EXIT_INPUT, "%s: %s", r->preset_path, st.message);
     r->snap = malloc(vl_world_snapshot_size(r->w));
     if (!r->snap) return fail(HL_EXIT_INPUT, "cannot allocate the snapshot buffer");
     return 0;
@@ -570,7 +579,7 @@ static int run_main(run *r)
     if (r->a.have_seed) r->scene.seed = r->a.seed;
     if (r->a.threads) r->scene.threads = r->a.threads;
     if (vl_scene_check(&r->scene, msg, sizeof msg) != VL_OK)
-        return scene_error(r->preset_path, r->preset_text, msg);
+        return scene_error(&r->a, r->preset_path, r->preset_text, msg);
     r->scene_len = vl_preset_write(&r->scene, r->scene_text, sizeof r->scene_text);
     if (r->scene_len >= sizeof r->scene_text) return fail(HL_EXIT_INPUT, "scene text too long");
     if (run_steps(&r->a, &r->scene, &r->target)) return HL_EXIT_INPUT;

@@ -312,6 +312,16 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     return 0;
 }
 
+/* The shortest %g form that reads back to the same bits. */
+static const char *exact(double x, char buf[40])
+{
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(buf, 40, "%.*g", digits, x);
+        if (strtod(buf, NULL) == x) break;
+    }
+    return buf;
+}
+
 static int write_xyz(FILE *f, const vl_world *w)
 {
     vl_particles p = vl_world_particles(w);
@@ -323,10 +333,12 @@ static int write_xyz(FILE *f, const vl_world *w)
     if (!order) return -1;
     for (size_t i = 0; i < p.n; i++) order[p.id[i] < p.n ? p.id[i] : i] = i;
     fprintf(f, "%zu\n", p.n);
-    fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 %.17g\" Origin=\"0 0 %.17g\" "
+    char b1[40], b2[40], b3[40], b4[40], b5[40];
+    fprintf(f, "Lattice=\"%s 0 0 0 %s 0 0 0 %s\" Origin=\"0 0 %s\" "
             "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:id:I:1 pbc=\"T T F\" "
-            "Time=%.17g Step=%" PRIu64 "\n",
-            s->lx_m, s->ly_m, s->gap_m, zb, vl_world_time(w), vl_world_steps(w));
+            "Time=%s Step=%" PRIu64 "\n",
+            exact(s->lx_m, b1), exact(s->ly_m, b2), exact(s->gap_m, b3), exact(zb, b4),
+            exact(vl_world_time(w), b5), vl_world_steps(w));
     for (size_t k = 0; k < p.n; k++) {
         size_t i = order[k];
         double x = fmod(p.x[i], s->lx_m), y = fmod(p.y[i], s->ly_m);
