@@ -23,6 +23,8 @@
 #define GR_YMIN_TOP 2.0           /* G(r) axis reaches at least this [1] */
 #define GR_HEADROOM 1.1           /* G(r) axis top over the largest value [1] */
 #define STANDARD_LABEL_COLS 6     /* width of the G(r) y labels [columns] */
+#define SIDE_SLAB_OVER_RL 1.0     /* side view: spheres with |y - ly/2| below this many r_L */
+#define HELP_COLS 78              /* help box width [columns] */
 
 /* ------------------------------------------------------------ colour roles */
 
@@ -322,9 +324,13 @@ static void draw_side(const tui_app *a, int y, int x, int h, int w)
     double omega = 2.0 * M_PI * vl_world_param(a->w, VL_PARAM_FREQUENCY);      /* [rad/s] */
     double amp = vl_world_param(a->w, VL_PARAM_GAMMA) * s->gravity_m_s2 / (omega * omega); /* [m] */
     double zlo = -amp, zhi = s->gap_m + amp;                                     /* [m] */
+    /* a slab through the middle of the box: the whole depth would hide every sphere */
+    double half = SIDE_SLAB_OVER_RL * s->species[0].radius_m; /* [m] */
+    double ymid = s->ly_m / 2.0;                              /* [m] */
     char title[128];
-    snprintf(title, sizeof title, "side view x-z  plate z_b %+.2f mm  A %.2f mm", zb * 1e3,
-             amp * 1e3);
+    snprintf(title, sizeof title,
+             "side view x-z  plate z_b %+.2f mm  A %.2f mm  slab y %.0f-%.0f mm", zb * 1e3,
+             amp * 1e3, (ymid - half) * 1e3, (ymid + half) * 1e3);
     frame(y, x, h, w, title);
     canvas *c = canvas_get(&g_side, w - 2, h - 2);
     if (!c || c->cw < 1 || c->ch < 1) return;
@@ -341,6 +347,7 @@ static void draw_side(const tui_app *a, int y, int x, int h, int w)
         for (size_t i = 0; i < p.n; i++) {
             bool large = p.species[i] == 0;
             if (large != (pass == 1)) continue;
+            if (fabs(wrap_into(p.y[i], s->ly_m) - ymid) > half) continue;
             disc(c, wrap_into(p.x[i], s->lx_m) * scale, ZROW(p.z[i]), p.radius[i] * scale,
                  large ? R_LARGE : R_SMALL, false);
         }
@@ -577,7 +584,7 @@ static void centre_box(int h, int w, int *y, int *x)
 
 static void draw_help(void)
 {
-    int h = tui_n_keys + 5, w = 66, y, x;
+    int h = tui_n_keys + 5, w = HELP_COLS, y, x;
     centre_box(h, w, &y, &x);
     frame(y, x, h, w, "vlayer help: keys");
     for (int i = 0; i < tui_n_keys; i++) {

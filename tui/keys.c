@@ -65,7 +65,7 @@ static void act_redraw(tui_app *a) { a->need_clear = true; }
 static void act_quit(tui_app *a) { a->quit = true; }
 
 const tui_key tui_keys[] = {
-    { 'p', ' ', "p", "pause", "pause / resume (also space)", act_pause },
+    { 'p', ' ', "p", "pause", "pause / resume", act_pause },
     { '.', 0, ".", "step", "advance one frame's worth of steps, then pause", act_step },
     { '+', '=', "+", "faster", "more steps per frame (last: as fast as possible)", act_faster },
     { '-', '_', "-", "slower", "fewer steps per frame", act_slower },
