@@ -58,12 +58,25 @@ ALWAYS_INLINE vsrc damping_velocities(const vl_arrays *a, const int FRIC, const 
     return v;
 }
 
+/* Weight of the damping in a step whose overlap is delta > 0, given the
+ * overlap one step back and one step ahead (extrapolated): the step's force
+ * stands for its time cell [t - dt/2, t + dt/2]; a first step also stands for
+ * the part of the previous cell after the contact began, a last step for the
+ * part of the next cell before it ends (times by linear interpolation). */
+ALWAYS_INLINE double edge_weight(double delta, double d_prev, double d_next)
+{
+    double before = d_prev <= 0.0 ? delta / (delta - d_prev) : 0.5;
+    double after = d_next <= 0.0 ? delta / (delta - d_next) : 0.5;
+    return before + after;
+}
+
 /* ------------------------------------------------------------------ plates */
 
 /* Plates: bottom at zb moving at vzb, top at zb + gap. nz is the plate normal
  * into the layer, rz the contact point's z offset from the centre. */
 ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta, double zb_v,
-                                 const vsrc *vd, const int FRIC, const bool acc, double acc_out[3])
+                                 double zb_prev, const vsrc *vd, const int FRIC, const bool EDGE,
+                                 const bool acc, double acc_out[3])
 {
     vl_arrays *a = &w->a;
     const vl_law *l = &w->wall[a->species[i]];
@@ -72,16 +85,24 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
     if (delta > l->delta_max)
         vl__fail(w, VL_ERR_NUMERIC, i, -1, "plate overlap", delta, l->delta_max);
     double vn = nz * (vd->vz[i] - zb_v); /* > 0: moving away from the plate */
-    double fn = l->k_n * delta - l->gamma_n * vn;
+    double edge = 1.0;
+    if (EDGE) { /* the plate one step back, the sphere from its half-step velocity */
+        double z_prev = a->z[i] - w->dt * a->vz[i];
+        double d_prev = plate == VL_PLATE_BOTTOM ? r - (z_prev - zb_prev)
+                                                 : r - (zb_prev + w->gap - z_prev);
+        edge = edge_weight(delta, d_prev, delta - w->dt * vn);
+    }
+    double fn = l->k_n * delta - edge * l->gamma_n * vn;
     double ft[3] = { 0.0, 0.0, 0.0 };
     double vt[2] = { 0.0, 0.0 };
     if (FRIC != FRIC_NONE) {
         const double rz = -nz * r; /* contact point below (bottom) or above (top) */
         vt[0] = vd->vx[i] + vd->wy[i] * rz;
         vt[1] = vd->vy[i] - vd->wx[i] * rz;
+        const double gt = edge * l->gamma_t;
         if (FRIC == FRIC_COULOMB) {
-            ft[0] = -l->gamma_t * vt[0];
-            ft[1] = -l->gamma_t * vt[1];
+            ft[0] = -gt * vt[0];
+            ft[1] = -gt * vt[1];
             cap_tangential(ft, l->mu * fabs(fn));
         } else {
             double *xi = &a->plate_xi[6 * i + 3 * plate];
@@ -90,11 +111,11 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
             double vhx = a->vx[i] + a->wy[i] * rz, vhy = a->vy[i] - a->wx[i] * rz;
             xi[0] += vhx * w->dt;
             xi[1] += vhy * w->dt;
-            ft[0] = -l->k_t * xi[0] - l->gamma_t * vt[0];
-            ft[1] = -l->k_t * xi[1] - l->gamma_t * vt[1];
+            ft[0] = -l->k_t * xi[0] - gt * vt[0];
+            ft[1] = -l->k_t * xi[1] - gt * vt[1];
             if (cap_tangential(ft, l->mu * fabs(fn)) && l->k_t > 0.0) {
-                xi[0] = -(ft[0] + l->gamma_t * vt[0]) / l->k_t;
-                xi[1] = -(ft[1] + l->gamma_t * vt[1]) / l->k_t;
+                xi[0] = -(ft[0] + gt * vt[0]) / l->k_t;
+                xi[1] = -(ft[1] + gt * vt[1]) / l->k_t;
             }
         }
         a->fx[i] += ft[0];
@@ -118,12 +139,13 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
 
 /* Gravity, drag and plates for spheres [b, e): sets f and the torque. */
 ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, const bool PRED,
-                               const bool acc)
+                               const bool EDGE, const bool acc)
 {
     vl_arrays *a = &w->a;
     const vsrc vd = damping_velocities(a, FRIC, PRED);
-    double zb, vzb;
+    double zb, vzb, zb_prev = 0.0, vzb_prev;
     vl__plate(w, w->step, &zb, &vzb);
+    if (EDGE) vl__plate(w, w->step - 1, &zb_prev, &vzb_prev);
     const double zt = zb + w->gap, g = w->gravity;
     const double drag = w->param[VL_PARAM_DRAG_FORCE];
     const int64_t ndrag = drag != 0.0 ? w->scene.measure.drag_count : 0;
@@ -138,7 +160,7 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
         const double db = r - (z - zb), dt_ = r - (zt - z);
         if (db > 0.0) {
             if (!(z > zb)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z below the bottom plate", z, zb);
-            plate_contact(w, i, VL_PLATE_BOTTOM, db, vzb, &vd, FRIC, acc, sums);
+            plate_contact(w, i, VL_PLATE_BOTTOM, db, vzb, zb_prev, &vd, FRIC, EDGE, acc, sums);
         } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 1u)) {
             double *xi = &a->plate_xi[6 * i];
             xi[0] = xi[1] = xi[2] = 0.0;
@@ -146,7 +168,7 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
         }
         if (dt_ > 0.0) {
             if (!(z < zt)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z above the top plate", z, zt);
-            plate_contact(w, i, VL_PLATE_TOP, dt_, vzb, &vd, FRIC, acc, sums);
+            plate_contact(w, i, VL_PLATE_TOP, dt_, vzb, zb_prev, &vd, FRIC, EDGE, acc, sums);
         } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 2u)) {
             double *xi = &a->plate_xi[6 * i + 3];
             xi[0] = xi[1] = xi[2] = 0.0;
@@ -178,7 +200,7 @@ typedef struct pair_out {
 } pair_out;
 
 ALWAYS_INLINE bool pair_eval(const vl_world *w, size_t i, uint32_t j, uint32_t p, const vsrc *vd,
-                             const int FRIC, const bool PRED, pair_out *o)
+                             const int FRIC, const bool PRED, const bool EDGE, pair_out *o)
 {
     const vl_arrays *a = &w->a;
     const double dx = (a->x[j] - a->x[i]) + (double)a->pair_sx[p] * w->lx;
@@ -195,7 +217,16 @@ ALWAYS_INLINE bool pair_eval(const vl_world *w, size_t i, uint32_t j, uint32_t p
     const double vrx = vd->vx[j] - vd->vx[i], vry = vd->vy[j] - vd->vy[i],
                  vrz = vd->vz[j] - vd->vz[i];
     const double vn = vrx * nx + vry * ny + vrz * nz; /* > 0: separating */
-    const double fn = l->k_n * delta - l->gamma_n * vn; /* on j, along n */
+    double edge = 1.0;
+    if (EDGE) { /* the separation one step back, from the half-step velocities */
+        const double dt = w->dt;
+        const double qx = dx - dt * (a->vx[j] - a->vx[i]), qy = dy - dt * (a->vy[j] - a->vy[i]),
+                     qz = dz - dt * (a->vz[j] - a->vz[i]);
+        const double q2 = qx * qx + qy * qy + qz * qz;
+        const double d_prev = q2 >= rsum * rsum ? rsum - sqrt(q2) : delta;
+        edge = edge_weight(delta, d_prev, delta - dt * vn);
+    }
+    const double fn = l->k_n * delta - edge * l->gamma_n * vn; /* on j, along n */
     o->f[0] = fn * nx; o->f[1] = fn * ny; o->f[2] = fn * nz;
     o->fn = fn; o->vn = vn; o->delta = delta; o->dx = dx; o->dy = dy; o->law = l;
     if (FRIC != FRIC_NONE) {
@@ -208,10 +239,11 @@ ALWAYS_INLINE bool pair_eval(const vl_world *w, size_t i, uint32_t j, uint32_t p
         const double vcz = vrz - (sx * ny - sy * nx);
         const double vcn = vcx * nx + vcy * ny + vcz * nz;
         vt[0] = vcx - vcn * nx; vt[1] = vcy - vcn * ny; vt[2] = vcz - vcn * nz;
+        const double gt = edge * l->gamma_t;
         if (FRIC == FRIC_COULOMB) {
-            ft[0] = -l->gamma_t * vt[0];
-            ft[1] = -l->gamma_t * vt[1];
-            ft[2] = -l->gamma_t * vt[2];
+            ft[0] = -gt * vt[0];
+            ft[1] = -gt * vt[1];
+            ft[2] = -gt * vt[2];
             cap_tangential(ft, l->mu * fabs(fn));
         } else {
             double *xi = o->xi_new;
@@ -246,13 +278,13 @@ ALWAYS_INLINE bool pair_eval(const vl_world *w, size_t i, uint32_t j, uint32_t p
             }
             const double dt = w->dt;
             xi[0] += hx * dt; xi[1] += hy * dt; xi[2] += hz * dt;
-            ft[0] = -l->k_t * xi[0] - l->gamma_t * vt[0];
-            ft[1] = -l->k_t * xi[1] - l->gamma_t * vt[1];
-            ft[2] = -l->k_t * xi[2] - l->gamma_t * vt[2];
+            ft[0] = -l->k_t * xi[0] - gt * vt[0];
+            ft[1] = -l->k_t * xi[1] - gt * vt[1];
+            ft[2] = -l->k_t * xi[2] - gt * vt[2];
             if (cap_tangential(ft, l->mu * fabs(fn)) && l->k_t > 0.0) {
-                xi[0] = -(ft[0] + l->gamma_t * vt[0]) / l->k_t;
-                xi[1] = -(ft[1] + l->gamma_t * vt[1]) / l->k_t;
-                xi[2] = -(ft[2] + l->gamma_t * vt[2]) / l->k_t;
+                xi[0] = -(ft[0] + gt * vt[0]) / l->k_t;
+                xi[1] = -(ft[1] + gt * vt[1]) / l->k_t;
+                xi[2] = -(ft[2] + gt * vt[2]) / l->k_t;
             }
         }
         o->f[0] += ft[0]; o->f[1] += ft[1]; o->f[2] += ft[2];
@@ -277,7 +309,8 @@ ALWAYS_INLINE void pair_health(vl_world *w, size_t i, uint32_t j, const pair_out
 }
 
 /* Serial: the half list, scattering to j. */
-ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, const bool acc)
+ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, const bool EDGE,
+                                const bool acc)
 {
     vl_arrays *a = &w->a;
     const size_t n = w->n;
@@ -294,7 +327,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
         for (uint32_t p = pb; p < pe; p++) {
             const uint32_t j = a->pair_j[p];
             pair_out o;
-            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, &o)) {
+            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) {
                 if (FRIC == FRIC_HISTORY && a->pair_touch[p]) {
                     double *xi = &a->pair_xi[3 * (size_t)p];
                     xi[0] = xi[1] = xi[2] = 0.0;
@@ -343,7 +376,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
 /* Threaded, spheres [b, e): each gathers its own force in the serial order.
  * Returns the contacts of these rows; raises *worst to their largest ratio. */
 ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int FRIC,
-                                    const bool PRED, double *worst)
+                                    const bool PRED, const bool EDGE, double *worst)
 {
     vl_arrays *a = &w->a;
     const vsrc vd = damping_velocities(a, FRIC, PRED);
@@ -357,7 +390,7 @@ ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int F
         for (uint32_t q = a->rev_first[i]; q < a->rev_first[i + 1]; q++) {
             const uint32_t p = a->rev_pair[q], k = a->rev_row[q];
             pair_out o;
-            if (!pair_eval(w, k, (uint32_t)i, p, &vd, FRIC, PRED, &o)) continue;
+            if (!pair_eval(w, k, (uint32_t)i, p, &vd, FRIC, PRED, EDGE, &o)) continue;
             if (FRIC != FRIC_NONE) { tx -= ri * o.c[0]; ty -= ri * o.c[1]; tz -= ri * o.c[2]; }
             fx += o.f[0]; fy += o.f[1]; fz += o.f[2];
         }
@@ -366,7 +399,7 @@ ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int F
         for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
             const uint32_t j = a->pair_j[p];
             pair_out o;
-            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, &o)) continue;
+            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) continue;
             pair_health(w, i, j, &o, &contacts, worst);
             if (FRIC != FRIC_NONE) { txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2]; }
             fxi -= o.f[0]; fyi -= o.f[1]; fzi -= o.f[2];
@@ -382,7 +415,8 @@ ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int F
 }
 
 /* Threaded, rows [b, e): advance the springs (after every sphere gathered). */
-ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool PRED)
+ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool PRED,
+                                   const bool EDGE)
 {
     vl_arrays *a = &w->a;
     const vsrc vd = damping_velocities(a, FRIC_HISTORY, PRED);
@@ -390,7 +424,7 @@ ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool P
         for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
             double *xi = &a->pair_xi[3 * (size_t)p];
             pair_out o;
-            if (!pair_eval(w, i, a->pair_j[p], p, &vd, FRIC_HISTORY, PRED, &o)) {
+            if (!pair_eval(w, i, a->pair_j[p], p, &vd, FRIC_HISTORY, PRED, EDGE, &o)) {
                 if (a->pair_touch[p]) {
                     xi[0] = xi[1] = xi[2] = 0.0;
                     a->pair_touch[p] = 0;
@@ -404,41 +438,44 @@ ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool P
 
 /* ----------------------------------------------------------------- kernels */
 
-#define KERNELS(suffix, FRIC, PRED)                                                    \
+#define KERNELS(suffix, FRIC, PRED, EDGE)                                              \
     static vl_code serial_##suffix(vl_world *w)                                        \
     {                                                                                  \
         if (w->accumulate) {                                                           \
             memset(w->virial, 0, sizeof w->virial);                                    \
             w->elastic_J = 0.0;                                                        \
             w->pass = VL_PASS_PLATES;                                                  \
-            body_plates(w, 0, w->n, FRIC, PRED, true);                                 \
+            body_plates(w, 0, w->n, FRIC, PRED, EDGE, true);                           \
             w->pass = VL_PASS_PAIRS;                                                   \
-            pairs_serial(w, FRIC, PRED, true);                                         \
+            pairs_serial(w, FRIC, PRED, EDGE, true);                                   \
         } else {                                                                       \
             w->pass = VL_PASS_PLATES;                                                  \
-            body_plates(w, 0, w->n, FRIC, PRED, false);                                \
+            body_plates(w, 0, w->n, FRIC, PRED, EDGE, false);                          \
             w->pass = VL_PASS_PAIRS;                                                   \
-            pairs_serial(w, FRIC, PRED, false);                                        \
+            pairs_serial(w, FRIC, PRED, EDGE, false);                                  \
         }                                                                              \
         return w->status.code;                                                         \
     }                                                                                  \
     static void plates_##suffix(vl_world *w, size_t b, size_t e)                       \
     {                                                                                  \
-        body_plates(w, b, e, FRIC, PRED, false);                                       \
+        body_plates(w, b, e, FRIC, PRED, EDGE, false);                                 \
     }                                                                                  \
     static uint64_t gather_##suffix(vl_world *w, size_t b, size_t e, double *worst)    \
     {                                                                                  \
-        return pairs_gather(w, b, e, FRIC, PRED, worst);                               \
+        return pairs_gather(w, b, e, FRIC, PRED, EDGE, worst);                         \
     }
-KERNELS(none, FRIC_NONE, false)
-KERNELS(coulomb, FRIC_COULOMB, false)
-KERNELS(history, FRIC_HISTORY, false)
-KERNELS(none_p, FRIC_NONE, true)
-KERNELS(coulomb_p, FRIC_COULOMB, true)
-KERNELS(history_p, FRIC_HISTORY, true)
-
-static void springs_v(vl_world *w, size_t b, size_t e) { springs_advance(w, b, e, false); }
-static void springs_p(vl_world *w, size_t b, size_t e) { springs_advance(w, b, e, true); }
+#define KERNELS_OF(name, PRED, EDGE)                                                   \
+    KERNELS(none_##name, FRIC_NONE, PRED, EDGE)                                        \
+    KERNELS(coulomb_##name, FRIC_COULOMB, PRED, EDGE)                                  \
+    KERNELS(history_##name, FRIC_HISTORY, PRED, EDGE)                                  \
+    static void springs_##name(vl_world *w, size_t b, size_t e)                        \
+    {                                                                                  \
+        springs_advance(w, b, e, PRED, EDGE);                                          \
+    }
+KERNELS_OF(v, false, false)
+KERNELS_OF(p, true, false)
+KERNELS_OF(ve, false, true)
+KERNELS_OF(pe, true, true)
 
 typedef struct kernel {
     vl_code (*serial)(vl_world *);
@@ -448,10 +485,9 @@ typedef struct kernel {
 } kernel;
 
 #define K(s, sp) { serial_##s, plates_##s, gather_##s, sp }
-static const kernel kernels[2][3] = {
-    { K(none, NULL), K(coulomb, NULL), K(history, springs_v) },
-    { K(none_p, NULL), K(coulomb_p, NULL), K(history_p, springs_p) },
-};
+#define K3(x) { K(none_##x, NULL), K(coulomb_##x, NULL), K(history_##x, springs_##x) }
+/* [integrator][tangential model]; the integrator's bits: predict, edge */
+static const kernel kernels[4][3] = { K3(v), K3(p), K3(ve), K3(pe) };
 
 static const kernel *kernel_of(vl_world *w)
 {
@@ -459,7 +495,7 @@ static const kernel *kernel_of(vl_world *w)
         const vl_scene *s = &w->scene;
         int fric = w->a.tx == NULL ? FRIC_NONE
                    : s->tangential == VL_TANGENTIAL_HISTORY ? FRIC_HISTORY : FRIC_COULOMB;
-        w->kernel = 3 * (s->integrator == VL_INTEGRATOR_VERLET_PREDICT) + fric;
+        w->kernel = 3 * (int)s->integrator + fric;
     }
     return &kernels[w->kernel / 3][w->kernel % 3];
 }

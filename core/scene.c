@@ -239,8 +239,9 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
     RANGE("run.cycles", s->cycles, 0.0, 1e12, 0, "");
     RANGE("run.warmup", s->warmup_s, 0.0, 1e9, 0, "s");
     RANGE("run.initial_speed", s->initial_speed_m_s, 0.0, 1e3, 0, "m/s");
-    if (s->integrator != VL_INTEGRATOR_VERLET && s->integrator != VL_INTEGRATOR_VERLET_PREDICT)
-        return fail(msg, len, "run.integrator = %d: allowed verlet or verlet-predict",
+    if (s->integrator < VL_INTEGRATOR_VERLET || s->integrator > VL_INTEGRATOR_VERLET_PREDICT_EDGE)
+        return fail(msg, len, "run.integrator = %d: allowed verlet, verlet-predict, verlet-edge, "
+                    "verlet-predict-edge",
                     (int)s->integrator);
     RANGE("numerics.skin", s->skin_m, 0.0, rmax * 4.0, 0, "m");
     RANGE("numerics.max_overlap_fraction", s->max_overlap_fraction, 0.0, 1.0, 1, "");

@@ -70,10 +70,22 @@ typedef enum vl_tangential {
     VL_TANGENTIAL_HISTORY = 1  /* Cundall-Strack spring with Coulomb cap */
 } vl_tangential;
 
+/* Velocity Verlet, in four variants (bit 0: predicted velocities in the
+ * dashpots; bit 1: contact-edge correction). The dashpot force jumps when a
+ * contact starts and ends; sampled once per step, that jump costs an O(dt)
+ * impulse error that depends on where the contact starts on the step grid
+ * (up to 2 |ln e| dt/t_c in e). The edge correction weights the damping of a
+ * contact's first and last step by the fraction of the step's time cell the
+ * contact covers (first step: from the overlap one step back; last: from the
+ * overlap extrapolated one step ahead), leaving an O(dt^2) error. */
 typedef enum vl_integrator {
-    VL_INTEGRATOR_VERLET = 0,        /* velocity Verlet, forces from half-step velocities */
-    VL_INTEGRATOR_VERLET_PREDICT = 1 /* velocity Verlet, dashpots see v(t)+dt a(t) */
+    VL_INTEGRATOR_VERLET = 0,              /* forces from half-step velocities */
+    VL_INTEGRATOR_VERLET_PREDICT = 1,      /* dashpots see v(t) + dt a(t) */
+    VL_INTEGRATOR_VERLET_EDGE = 2,         /* half-step velocities, edge correction */
+    VL_INTEGRATOR_VERLET_PREDICT_EDGE = 3  /* predicted velocities, edge correction */
 } vl_integrator;
+#define VL_INTEGRATOR_PREDICT_BIT 1
+#define VL_INTEGRATOR_EDGE_BIT 2
 
 typedef enum vl_gr_pairs {
     VL_GR_NONE = 0,

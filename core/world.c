@@ -75,7 +75,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     cells_of(s, skin, &ncx, &ncy);
     size_t ncell = (size_t)ncx * (size_t)ncy;
     bool history = s->tangential == VL_TANGENTIAL_HISTORY;
-    bool predict = s->integrator == VL_INTEGRATOR_VERLET_PREDICT;
+    bool predict = (s->integrator & VL_INTEGRATOR_PREDICT_BIT) != 0;
     bool spin = s->friction > 0.0 || s->friction_wall > 0.0;
     size_t off = align_up(sizeof(struct vl_world));
     vl_arrays a;
