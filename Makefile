@@ -118,6 +118,19 @@ stress: deps
 	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_stress
 	$(Q)BUILD=$(BUILD) sh tests/bench/stress.sh
 
+# libFuzzer (clang, ASan + UBSan) on the preset and recording readers and the
+# checkpoint reader, FUZZ_RUNS executions each: tests/fuzz/README.md.
+FUZZ_RUNS ?= 1000000
+fuzz: deps
+	$(Q)sh .ci/install-deps clang
+	$(Q)BUILD=$(BUILD) FUZZ_RUNS=$(FUZZ_RUNS) sh tests/fuzz/run.sh
+
+# Shortened figure runs rendered with gnuplot into docs/figures/ (README.md
+# gives the run lengths).
+figures: all
+	$(Q)sh .ci/install-deps gnuplot python3
+	$(Q)BUILD=$(BUILD) sh docs/figures/render.sh
+
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include \
 	  $(DESTDIR)$(PREFIX)/share/vlayer/presets
