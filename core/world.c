@@ -422,17 +422,36 @@ static void kick_range(vl_world *w, bool spin, size_t b, size_t e)
 
 static void kick(vl_world *w, bool spin) { kick_range(w, spin, 0, w->n); }
 
-/* Two half kicks in one pass: the same two roundings as two passes. */
-static void kick3_twice(size_t n, double h, double *restrict vx, double *restrict vy,
-                        double *restrict vz, const double *restrict fx, const double *restrict fy,
-                        const double *restrict fz, const double *restrict inv_m)
+/* The opening half kick, after the previous step's closing one when
+ * `closing` (the same two roundings as two passes, so the same bits), and,
+ * given p, the prediction p = v(t+dt/2) + dt/2 a(t) of v(t+dt) from the same
+ * forces. */
+static inline __attribute__((always_inline)) void
+kick3_open(size_t n, double h, double *restrict vx, double *restrict vy, double *restrict vz,
+           const double *restrict fx, const double *restrict fy, const double *restrict fz,
+           const double *restrict inv_m, double *restrict px, double *restrict py,
+           double *restrict pz, const bool closing, const bool predict)
 {
     for (size_t i = 0; i < n; i++) {
         double s = h * inv_m[i];
-        double ux = vx[i] + s * fx[i], uy = vy[i] + s * fy[i], uz = vz[i] + s * fz[i];
-        vx[i] = ux + s * fx[i];
-        vy[i] = uy + s * fy[i];
-        vz[i] = uz + s * fz[i];
+        double ux = vx[i], uy = vy[i], uz = vz[i];
+        if (closing) { ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i]; }
+        ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i];
+        vx[i] = ux; vy[i] = uy; vz[i] = uz;
+        if (predict) { px[i] = ux + s * fx[i]; py[i] = uy + s * fy[i]; pz[i] = uz + s * fz[i]; }
+    }
+}
+
+static void kick3_any(size_t n, double h, double *vx, double *vy, double *vz, const double *fx,
+                      const double *fy, const double *fz, const double *inv_m, double *px,
+                      double *py, double *pz, bool closing)
+{
+    if (px) {
+        if (closing) kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, true, true);
+        else kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, false, true);
+    } else {
+        if (closing) kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, true, false);
+        else kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, false, false);
     }
 }
 
@@ -466,15 +485,14 @@ static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size
     vl_arrays *a = &w->a;
     const double h = 0.5 * w->dt;
     const size_t m = e - b;
-    if (closing) {
-        kick3_twice(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
-                    a->inv_mass + b);
-        if (spin)
-            kick3_twice(m, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
-                        a->inv_inertia + b);
-    } else {
-        kick_range(w, spin, b, e);
-    }
+    const bool pred = a->px != NULL;
+    kick3_any(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
+              a->inv_mass + b, pred ? a->px + b : NULL, pred ? a->py + b : NULL,
+              pred ? a->pz + b : NULL, closing);
+    if (spin)
+        kick3_any(m, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
+                  a->inv_inertia + b, pred ? a->pwx + b : NULL, pred ? a->pwy + b : NULL,
+                  pred ? a->pwz + b : NULL, closing);
     return drift3(m, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin, a->x + b,
                   a->y + b, a->z + b, a->vx + b, a->vy + b, a->vz + b, a->x0 + b, a->y0 + b,
                   a->z0 + b);
@@ -504,26 +522,6 @@ static void fail_too_fast(vl_world *w)
     vl__fail(w, VL_ERR_NUMERIC, wi, -1, "speed", sqrt(worst), w->step_limit / dt);
 }
 
-/* Predicted v(t+dt) ~ v(t+dt/2) + dt/2 a(t) for spheres [b, e). */
-static void predict_range(vl_world *w, bool spin, size_t b, size_t e)
-{
-    vl_arrays *a = &w->a;
-    const double h = 0.5 * w->dt;
-    for (size_t i = b; i < e; i++) {
-        double s = h * a->inv_mass[i];
-        a->px[i] = a->vx[i] + s * a->fx[i];
-        a->py[i] = a->vy[i] + s * a->fy[i];
-        a->pz[i] = a->vz[i] + s * a->fz[i];
-    }
-    if (spin)
-        for (size_t i = b; i < e; i++) {
-            double s = h * a->inv_inertia[i];
-            a->pwx[i] = a->wx[i] + s * a->tx[i];
-            a->pwy[i] = a->wy[i] + s * a->ty[i];
-            a->pwz[i] = a->wz[i] + s * a->tz[i];
-        }
-}
-
 /* Sample when the step count is a multiple of sample_every, after warmup. */
 static bool sample_due(const vl_world *w)
 {
@@ -541,7 +539,6 @@ static bool accumulate_due(const vl_world *w)
 static vl_code step_serial(vl_world *w, uint64_t nsteps)
 {
     const bool spin = w->a.tx != NULL;
-    const bool pred = w->a.px != NULL;
     bool pending = false; /* the closing half kick of the previous step is due */
     for (uint64_t k = 0; k < nsteps; k++) {
         int f = kick_drift_range(w, spin, pending, 0, w->n);
@@ -551,7 +548,6 @@ static vl_code step_serial(vl_world *w, uint64_t nsteps)
             return w->status.code;
         }
         w->step++;
-        if (pred) predict_range(w, spin, 0, w->n);
         if ((f & 2) || w->need_rebuild) vl__rebuild(w);
         w->accumulate = accumulate_due(w);
         vl_code c = vl__forces(w);
@@ -576,7 +572,6 @@ static vl_code step_serial(vl_world *w, uint64_t nsteps)
 static vl_code step_threads(vl_world *w, uint64_t nsteps)
 {
     const bool spin = w->a.tx != NULL;
-    const bool pred = w->a.px != NULL;
     const bool history = w->a.pair_xi != NULL;
     const int nt = w->scene.threads;
     int flags[VL_MAX_THREADS];
@@ -606,10 +601,6 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
                 }
             }
             if (stop) break;
-            if (pred) { /* elementwise: the same before or after a reordering */
-                predict_range(w, spin, b, e);
-#pragma omp barrier
-            }
             if (serial_forces) {
 #pragma omp single
                 vl__forces(w);
