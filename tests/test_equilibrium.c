@@ -137,7 +137,7 @@ static void test_tracer_terminal_velocity_is_proportional_to_force(void **state)
 {
     (void)state;
     if (!long_run()) skip();
-    const double F = 4e-4; /* [N]: v_term ~ 0.02 m/s, well below the small spheres' speed */
+    const double F = 4e-4; /* [N]: measured v_term 0.2 m/s, half the small spheres' thermal speed */
     double e1, e2;
     double v1 = drift_velocity(F, &e1), v2 = drift_velocity(2.0 * F, &e2);
     double ratio = v2 / v1, ratio_err = ratio * hypot(e1 / v1, e2 / v2);
