@@ -54,7 +54,8 @@ typedef struct key_def {
 } key_def;
 
 static const char *const tangential_names[] = { "coulomb", "history", NULL };
-static const char *const integrator_names[] = { "verlet", "verlet-predict", NULL };
+static const char *const integrator_names[] = { "verlet", "verlet-predict", "verlet-edge",
+                                                 "verlet-predict-edge", NULL };
 static const char *const gr_names[] = { "none", "LL", "LL+Ls", "all", NULL };
 
 #define OFF(field) offsetof(vl_scene, field)
@@ -91,7 +92,7 @@ static const key_def keys[] = {
     { "run", "duration", KK_REAL, KU_TIME, 0, 1e9, 1, OFF(duration_s), KP_LENGTH, NULL, "run length (or cycles)" },
     { "run", "cycles", KK_REAL, KU_NONE, 0, 1e12, 1, OFF(cycles), KP_LENGTH, NULL, "run length in drive periods (or duration)" },
     { "run", "warmup", KK_REAL, KU_TIME, 0, 1e9, 0, OFF(warmup_s), KP_NONE, NULL, "observables start after this" },
-    { "run", "integrator", KK_ENUM, KU_NONE, 0, 0, 0, OFF(integrator), KP_NONE, integrator_names, "verlet | verlet-predict" },
+    { "run", "integrator", KK_ENUM, KU_NONE, 0, 0, 0, OFF(integrator), KP_NONE, integrator_names, "verlet | verlet-predict | verlet-edge | verlet-predict-edge" },
     { "run", "initial_speed", KK_REAL, KU_SPEED, 0, 1e3, 0, OFF(initial_speed_m_s), KP_NONE, NULL, "rms of random initial velocities" },
     { "run", "threads", KK_INT, KU_NONE, 1, VL_MAX_THREADS, 0, OFF(threads), KP_NONE, NULL, "worker threads (same bits at any count)" },
     { "numerics", "skin", KK_REAL, KU_LENGTH, 0, BIG_M, 0, OFF(skin_m), KP_NONE, NULL, "neighbour-list skin; 0: automatic" },
