@@ -4,7 +4,7 @@
 set terminal pngcairo size 900,600 enhanced font ",11"
 set logscale xy
 set format y "10^{%L}"
-set xlabel "wall time of the runs [s]"
+set xlabel "CPU time of the runs [s] (= wall time on an idle core)"
 set ylabel "relative error"
 set key outside right top
 set grid

@@ -22,7 +22,7 @@ awk -F'\t' '
   /^# d ref_check/ { print; next }
   /^#/ { next }
   { key = $1 "\t" $4; if (!(key in seen)) { seen[key] = 1; order[++n] = key }
-    err[key, $2, $3] = $7; wall[key, $2, $3] = $8; se[key, $3] = $9; val[key, $2, $3] = $5 }
+    err[key, $2, $3] = $7; cpu[key, $2, $3] = $8; se[key, $3] = $9; val[key, $2, $3] = $5 }
   END {
     split("10 20 30 50 100 200", spc, " ")
     printf "%-2s %-24s %-15s", "", "quantity", "integrator"
@@ -43,11 +43,11 @@ awk -F'\t' '
         printf "\n"
       }
     }
-    printf "%-2s %-24s %-15s", "", "wall_s (c, verlet)", ""
-    for (k = 1; k <= 6; k++) printf " %10.3g", wall["c\tT_s", "verlet", spc[k]]
+    printf "%-2s %-24s %-15s", "", "cpu_s (c, verlet)", ""
+    for (k = 1; k <= 6; k++) printf " %10.3g", cpu["c\tT_s", "verlet", spc[k]]
     printf "\n"
   }' "$OUT/accuracy.tsv"
-awk -F'\t' '$1 == "c" && $3 == 500 { printf "# (c) reference dt = t_c/500: %s = %.5g +- %.2g, wall %.1f s\n", $4, $5, $9, $8 }' "$OUT/accuracy.tsv"
+awk -F'\t' '$1 == "c" && $3 == 500 { printf "# (c) reference dt = t_c/500: %s = %.5g +- %.2g, cpu %.1f s\n", $4, $5, $9, $8 }' "$OUT/accuracy.tsv"
 if command -v gnuplot >/dev/null 2>&1; then
   (cd "$OUT" && gnuplot "$HERE/accuracy.gp") && echo "# plots: docs/bench/accuracy-*.png"
 else

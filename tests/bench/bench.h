@@ -32,10 +32,21 @@
 #define FIG2_N_LARGE 116
 #define FIG2_N_SMALL 2595
 
+/* Wall clock [s]. */
 static inline double bench_now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU time of this process [s]: the machine is shared, and time spent
+ * descheduled is not the program's cost. Equals the wall time on an idle
+ * core for a single-threaded run. */
+static inline double bench_cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -73,6 +84,35 @@ static inline vl_scene bench_scene_fig2(double scale)
     s.species[0].count = (int64_t)llround(FIG2_N_LARGE * scale);
     s.species[1].count = (int64_t)llround(FIG2_N_SMALL * scale);
     return s;
+}
+
+/* Scales a scene's box area (and counts) by `scale` at the same densities. */
+static inline void bench_scene_scale(vl_scene *s, double scale)
+{
+    double side = sqrt(scale);
+    s->lx_m *= side;
+    s->ly_m *= side;
+    for (int k = 0; k < s->n_species; k++)
+        if (s->species[k].count >= 0) s->species[k].count = (int64_t)llround(s->species[k].count * scale);
+}
+
+/* The scene of a preset file read through the one preset reader; returns 0,
+ * or -1 (with *why) when the file cannot be read or is refused. */
+static inline int bench_scene_preset(const char *path, vl_scene *out, char *why, size_t why_len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(why, why_len, "%s: cannot be read", path);
+        return -1;
+    }
+    static char text[1 << 16];
+    size_t len = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[len] = '\0';
+    vl_scene s = vl_scene_default();
+    if (vl_preset_apply(&s, text, path, why, why_len) != VL_OK) return -1;
+    *out = s;
+    return 0;
 }
 
 /* A world in its own aligned block; exits with the core's message on error. */

@@ -5,11 +5,12 @@
  * For each integrator (verlet, verlet-predict) and dt/t_c in {1/10, 1/20,
  * 1/30, 1/50, 1/100, 1/200} it prints one TSV row per measured quantity:
  *
- *   part integrator steps_per_contact quantity value reference error wall_s stat_err
+ *   part integrator steps_per_contact quantity value reference error cpu_s stat_err
  *
  * error is relative: |value - reference| / |reference| (mean over the
- * contact-start phases where there are phases). wall_s is the wall time of
- * the runs behind that row. stat_err is the statistical standard error of
+ * contact-start phases where there are phases). cpu_s is the CPU time of
+ * the runs behind that row (the cpu time on an idle core; CPU time because
+ * the machine is shared). stat_err is the statistical standard error of
  * `value` (block averages) where the quantity is a time average, else 0.
  *
  * (a) head-on binary collisions, frictionless, no gravity, plates at rest:
@@ -62,10 +63,10 @@ static void die(const char *what, const char *msg)
 }
 
 static void row(char part, int integ, double spc, const char *q, double value, double ref,
-                double err, double wall, double stat)
+                double err, double cpu, double stat)
 {
     printf("%c\t%s\t%g\t%s\t%.10g\t%.10g\t%.4g\t%.4g\t%.3g\n", part, integrator_names[integ], spc,
-           q, value, ref, err, wall, stat);
+           q, value, ref, err, cpu, stat);
     fflush(stdout);
 }
 
@@ -179,7 +180,7 @@ static void part_a(void)
             double spc = spc_list[k];
             double se = 0.0, st = 0.0, we = 0.0, wt = 0.0, sev = 0.0, stv = 0.0;
             int count = 0;
-            double t0 = bench_now_s();
+            double t0 = bench_cpu_s();
             for (int pt = 0; pt < 5; pt++)
                 for (int ph = 0; ph < PHASES; ph++) {
                     collision c = head_on(pa[pt], pb[pt], ig, spc, (ph + 0.5) / PHASES);
@@ -189,12 +190,12 @@ static void part_a(void)
                     if (et > wt) wt = et;
                     count++;
                 }
-            double wall = bench_now_s() - t0;
+            double cpu = bench_cpu_s() - t0;
             (void)names;
-            row('a', ig, spc, "restitution", sev / count, e, se / count, wall, 0);
-            row('a', ig, spc, "restitution_worst", NAN, e, we, wall, 0);
-            row('a', ig, spc, "contact_time", stv / count, tc, st / count, wall, 0);
-            row('a', ig, spc, "contact_time_worst", NAN, tc, wt, wall, 0);
+            row('a', ig, spc, "restitution", sev / count, e, se / count, cpu, 0);
+            row('a', ig, spc, "restitution_worst", NAN, e, we, cpu, 0);
+            row('a', ig, spc, "contact_time", stv / count, tc, st / count, cpu, 0);
+            row('a', ig, spc, "contact_time_worst", NAN, tc, wt, cpu, 0);
         }
 }
 
@@ -246,20 +247,20 @@ static void part_b(void)
             if (bench_world_open(&bw, &s, &st)) die("gas scene", st.message);
             double e0 = gas_energy(bw.w, &s), worst = 0.0;
             uint64_t steps = (uint64_t)llround(GAS_DURATION_S / vl_world_dt(bw.w));
-            double wall = 0.0;
+            double cpu = 0.0;
             for (int m = 1; m <= GAS_SAMPLES; m++) {
                 uint64_t target = steps * (uint64_t)m / GAS_SAMPLES;
-                double t0 = bench_now_s();
+                double t0 = bench_cpu_s();
                 if (vl_world_step(bw.w, target - vl_world_steps(bw.w)) != VL_OK)
                     die("gas", vl_world_status(bw.w)->message);
-                wall += bench_now_s() - t0;
+                cpu += bench_cpu_s() - t0;
                 double d = fabs(gas_energy(bw.w, &s) - e0) / e0;
                 if (d > worst) worst = d;
             }
             double e1 = gas_energy(bw.w, &s);
             bench_world_close(&bw);
-            row('b', ig, spc, "energy_drift", (e1 - e0) / e0, 0.0, fabs(e1 - e0) / e0, wall, 0);
-            row('b', ig, spc, "energy_max_dev", worst, 0.0, worst, wall, 0);
+            row('b', ig, spc, "energy_drift", (e1 - e0) / e0, 0.0, fabs(e1 - e0) / e0, cpu, 0);
+            row('b', ig, spc, "energy_max_dev", worst, 0.0, worst, cpu, 0);
         }
 }
 
@@ -268,7 +269,7 @@ static void part_b(void)
 typedef struct fig2_obs {
     double T_s, T_L, G;          /* means [J], [J], [1] */
     double se_Ts, se_TL, se_G;   /* standard errors from blocks */
-    double wall;                 /* [s] */
+    double cpu;                 /* [s] */
 } fig2_obs;
 
 static double block_se(const double *b, int nb)
@@ -299,7 +300,7 @@ static fig2_obs fig2_run(int integ, double spc)
     const double nL = (double)s.species[0].count;
     /* pairs expected in the ring for an ideal gas of nL points */
     const double ideal = 0.5 * nL * (nL - 1) * M_PI * (r2 * r2 - r1 * r1) / area;
-    double t0 = bench_now_s();
+    double t0 = bench_cpu_s();
     if (vl_world_step(w, warm_steps) != VL_OK) die("fig2", vl_world_status(w)->message);
     double bTs[FIG2_BLOCKS] = { 0 }, bTL[FIG2_BLOCKS] = { 0 }, bG[FIG2_BLOCKS] = { 0 };
     uint64_t per_block = n_samples / FIG2_BLOCKS;
@@ -331,7 +332,7 @@ static fig2_obs fig2_run(int integ, double spc)
         bG[blk] += (double)pairs / ideal / (double)per_block;
     }
     fig2_obs o;
-    o.wall = bench_now_s() - t0;
+    o.cpu = bench_cpu_s() - t0;
     o.T_s = o.T_L = o.G = 0.0;
     for (int i = 0; i < FIG2_BLOCKS; i++) {
         o.T_s += bTs[i] / FIG2_BLOCKS;
@@ -349,16 +350,16 @@ static void part_c(void)
 {
     fprintf(stderr, "bench_accuracy: (c) reference run at dt = t_c/%g ...\n", REF_STEPS_PER_CONTACT);
     fig2_obs ref = fig2_run(VL_INTEGRATOR_VERLET, REF_STEPS_PER_CONTACT);
-    row('c', 0, REF_STEPS_PER_CONTACT, "T_s", ref.T_s, ref.T_s, 0, ref.wall, ref.se_Ts);
-    row('c', 0, REF_STEPS_PER_CONTACT, "T_L", ref.T_L, ref.T_L, 0, ref.wall, ref.se_TL);
-    row('c', 0, REF_STEPS_PER_CONTACT, "G_LL_contact", ref.G, ref.G, 0, ref.wall, ref.se_G);
+    row('c', 0, REF_STEPS_PER_CONTACT, "T_s", ref.T_s, ref.T_s, 0, ref.cpu, ref.se_Ts);
+    row('c', 0, REF_STEPS_PER_CONTACT, "T_L", ref.T_L, ref.T_L, 0, ref.cpu, ref.se_TL);
+    row('c', 0, REF_STEPS_PER_CONTACT, "G_LL_contact", ref.G, ref.G, 0, ref.cpu, ref.se_G);
     for (int ig = 0; ig < 2; ig++)
         for (size_t k = 0; k < N_SPC; k++) {
             double spc = spc_list[k];
             fig2_obs o = fig2_run(ig, spc);
-            row('c', ig, spc, "T_s", o.T_s, ref.T_s, fabs(o.T_s - ref.T_s) / ref.T_s, o.wall, o.se_Ts);
-            row('c', ig, spc, "T_L", o.T_L, ref.T_L, fabs(o.T_L - ref.T_L) / ref.T_L, o.wall, o.se_TL);
-            row('c', ig, spc, "G_LL_contact", o.G, ref.G, fabs(o.G - ref.G) / ref.G, o.wall, o.se_G);
+            row('c', ig, spc, "T_s", o.T_s, ref.T_s, fabs(o.T_s - ref.T_s) / ref.T_s, o.cpu, o.se_Ts);
+            row('c', ig, spc, "T_L", o.T_L, ref.T_L, fabs(o.T_L - ref.T_L) / ref.T_L, o.cpu, o.se_TL);
+            row('c', ig, spc, "G_LL_contact", o.G, ref.G, fabs(o.G - ref.G) / ref.G, o.cpu, o.se_G);
         }
 }
 
@@ -419,7 +420,7 @@ static void part_d(void)
             for (size_t k = 0; k < N_SPC; k++) {
                 double spc = spc_list[k];
                 double es = 0.0, ev = 0.0, ms = 0.0, mv = 0.0;
-                double t0 = bench_now_s();
+                double t0 = bench_cpu_s();
                 for (int ph = 0; ph < OBLIQUE_PHASES; ph++) {
                     rebound r = oblique(ig, spc, ratio, (ph + 0.5) / OBLIQUE_PHASES);
                     es += fabs(r.spin - ref.spin) / fabs(ref.spin) / OBLIQUE_PHASES;
@@ -427,9 +428,9 @@ static void part_d(void)
                     ms += r.spin / OBLIQUE_PHASES;
                     mv += r.vt / OBLIQUE_PHASES;
                 }
-                double wall = bench_now_s() - t0;
-                row('d', ig, spc, qs, ms, ref.spin, es, wall, 0);
-                row('d', ig, spc, qv, mv, ref.vt, ev, wall, 0);
+                double cpu = bench_cpu_s() - t0;
+                row('d', ig, spc, qs, ms, ref.spin, es, cpu, 0);
+                row('d', ig, spc, qv, mv, ref.vt, ev, cpu, 0);
             }
     }
 }
@@ -448,7 +449,7 @@ int main(int argc, char **argv)
         }
     }
     if (!any) want[0] = want[1] = want[2] = want[3] = 1;
-    printf("# part\tintegrator\tsteps_per_contact\tquantity\tvalue\treference\trel_error\twall_s\tstat_err\n");
+    printf("# part\tintegrator\tsteps_per_contact\tquantity\tvalue\treference\trel_error\tcpu_s\tstat_err\n");
     if (want[0]) part_a();
     if (want[1]) part_b();
     if (want[3]) part_d();

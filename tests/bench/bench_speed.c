@@ -4,9 +4,11 @@
  *   bench_speed --list
  *
  * Each repetition builds a fresh world (untimed), runs `warm` steps untimed,
- * then times `timed` steps with CLOCK_MONOTONIC. The row gives the median
- * over the repetitions of ns per particle-step and particle-steps/s, the
- * spread (min..max rate), the peak RSS of this process (getrusage: run one
+ * then times `timed` steps, by the process CPU clock and by the wall clock
+ * (CLOCK_MONOTONIC). The row gives the medians over the repetitions of ns per
+ * particle-step and particle-steps/s by CPU time (the machine is shared: CPU
+ * time does not count time spent descheduled), the wall-clock rate and its
+ * spread (min..max), the peak RSS of this process (getrusage: run one
  * case per process), bytes per particle (vl_world_size / N) and the state
  * hash after the last repetition (the same for every repetition: it is
  * printed to show the work is real and repeatable).
@@ -31,14 +33,17 @@ typedef struct bench_case {
 static const bench_case cases[] = {
     { "parity", "lammps-parity, history friction, observables off (the LAMMPS comparison)", 'p', 1, 1, 0 },
     { "parity-full", "lammps-parity, history friction, every observable on", 'p', 1, 1, 1 },
-    { "parity-coulomb", "lammps-parity, no-history (regularised Coulomb) kernel, observables on", 'p', 1, 0, 1 },
-    { "parity-frictionless", "lammps-parity, frictionless kernel (no spin), observables on", 'p', 0, 0, 1 },
+    { "parity-coulomb", "lammps-parity, no-history (regularised Coulomb) kernel, observables off", 'p', 1, 0, 0 },
+    { "parity-frictionless", "lammps-parity, frictionless kernel (no spin), observables off", 'p', 0, 0, 0 },
     { "parity-noobs", "lammps-parity, history friction, no observables", 'p', 1, 1, 0 },
     { "fig2", "fig2-segregation, default contact model (t_c = 50 us, dt = t_c/50, Coulomb)", 'f', 1, 0, 0 },
     { "threads", "lammps-parity at threads = 1 and 2", 'p', 1, 1, 0 },
 };
 #define N_CASES (sizeof cases / sizeof cases[0])
 
+/* Every observable, sampled ten times per drive period (as the presets do);
+ * the energy balance accumulates in every step. */
+#define SAMPLES_PER_PERIOD 10
 static void observables_on(vl_scene *s)
 {
     s->measure.gr = VL_GR_ALL;
@@ -49,12 +54,46 @@ static void observables_on(vl_scene *s)
     s->measure.msd = 1;
     s->measure.segregation = 1;
     s->measure.energy = 1;
-    s->measure.sample_every = 100;
+    s->measure.sample_every =
+        (int64_t)llround(1.0 / (s->frequency_Hz * vl_scene_dt(s) * SAMPLES_PER_PERIOD));
 }
+
+/* The preset when it can be read (the scene users run), else the same
+ * numbers built in C; *source says which. Measurements are set per case. */
+static vl_scene base_scene(const bench_case *c, double scale, const char **source)
+{
+    const char *path = c->scene_kind == 'p' ? "presets/lammps-parity.ini" : "presets/fig2-segregation.ini";
+    vl_scene s, built = c->scene_kind == 'p' ? bench_scene_parity(1.0) : bench_scene_fig2(1.0);
+    char why[VL_MSG_LEN];
+    if (bench_scene_preset(path, &s, why, sizeof why) == 0) {
+        *source = path;
+        /* the C scene must be the preset's physics (seed and measurements aside) */
+        built.seed = s.seed;
+        built.measure = s.measure;
+        built.cycles = s.cycles;
+        if (vl_scene_hash(&built) != vl_scene_hash(&s)) {
+            double rel = fabs(vl_scene_dt(&built) - vl_scene_dt(&s)) / vl_scene_dt(&s);
+            built.dt_s = s.dt_s;
+            if (vl_scene_hash(&built) == vl_scene_hash(&s))
+                fprintf(stderr, "bench_speed: note: %s: dt differs from the C scene by %.1g relative (rounding)\n", path, rel);
+            else
+                fprintf(stderr, "bench_speed: note: %s differs from the scene built in C\n", path);
+        }
+    } else {
+        fprintf(stderr, "bench_speed: %s; using the scene built in C\n", why);
+        s = built;
+        *source = "built in C";
+    }
+    s.measure = vl_scene_default().measure;
+    bench_scene_scale(&s, scale);
+    return s;
+}
+
+static const char *scene_source = "";
 
 static vl_scene scene_of(const bench_case *c, double scale)
 {
-    vl_scene s = c->scene_kind == 'p' ? bench_scene_parity(scale) : bench_scene_fig2(scale);
+    vl_scene s = base_scene(c, scale, &scene_source);
     if (!c->friction) s.friction = s.friction_wall = 0.0;
     s.tangential = c->history ? VL_TANGENTIAL_HISTORY : VL_TANGENTIAL_COULOMB;
     if (c->observables) observables_on(&s);
@@ -62,7 +101,8 @@ static vl_scene scene_of(const bench_case *c, double scale)
 }
 
 typedef struct run_result {
-    double rate;      /* particle-steps/s */
+    double rate;      /* particle-steps per wall-clock second */
+    double cpu_rate;  /* particle-steps per CPU second of this process */
     uint64_t hash;
     vl_code code;
     char message[VL_MSG_LEN];
@@ -82,10 +122,11 @@ static run_result run_once(const vl_scene *s, uint64_t warm, uint64_t timed)
     size_t n = vl_world_particles(b.w).n;
     r.code = vl_world_step(b.w, warm);
     if (r.code == VL_OK) {
-        double t0 = bench_now_s();
+        double t0 = bench_now_s(), c0 = bench_cpu_s();
         r.code = vl_world_step(b.w, timed);
-        double t1 = bench_now_s();
+        double t1 = bench_now_s(), c1 = bench_cpu_s();
         r.rate = (double)n * (double)timed / (t1 - t0);
+        r.cpu_rate = (double)n * (double)timed / (c1 - c0);
     }
     if (r.code != VL_OK) snprintf(r.message, sizeof r.message, "%s", vl_world_status(b.w)->message);
     r.hash = vl_world_hash(b.w);
@@ -162,7 +203,7 @@ int main(int argc, char **argv)
         return hash[0] == hash[1] ? 0 : 1;
     }
 
-    double v[MAX_REPS];
+    double v[MAX_REPS], vc[MAX_REPS];
     run_result r;
     uint64_t first_hash = 0;
     int same = 1;
@@ -173,6 +214,7 @@ int main(int argc, char **argv)
             return 1;
         }
         v[k] = r.rate;
+        vc[k] = r.cpu_rate;
         if (k == 0) first_hash = r.hash;
         else if (r.hash != first_hash) same = 0;
     }
@@ -181,10 +223,12 @@ int main(int argc, char **argv)
         if (v[k] < lo) lo = v[k];
         if (v[k] > hi) hi = v[k];
     }
-    double med = bench_median(v, reps);
-    /* case N warm timed reps ns/ps ps/s min max rss_MB bytes/particle hash */
-    printf("%s\t%lld\t%lld\t%lld\t%d\t%.3f\t%.4g\t%.4g\t%.4g\t%.1f\t%.0f\t%016llx%s\n", c->name,
-           (long long)n, (long long)warm, (long long)timed, reps, 1e9 / med, med, lo, hi,
+    double med = bench_median(v, reps), med_cpu = bench_median(vc, reps);
+    fprintf(stderr, "bench_speed: %s: scene %s, scene hash %016llx\n", c->name, scene_source,
+            (unsigned long long)vl_scene_hash(&s));
+    /* case N warm timed reps ns/ps(cpu) ps/s(cpu) ps/s(wall) min max rss_MB bytes/particle hash */
+    printf("%s\t%lld\t%lld\t%lld\t%d\t%.3f\t%.4g\t%.4g\t%.4g\t%.4g\t%.1f\t%.0f\t%016llx%s\n", c->name,
+           (long long)n, (long long)warm, (long long)timed, reps, 1e9 / med_cpu, med_cpu, med, lo, hi,
            peak_rss_mb(), bytes_per, (unsigned long long)r.hash, same ? "" : " (hash varied!)");
     return same ? 0 : 1;
 }

@@ -8,8 +8,9 @@
 # Rows (one process per row, so peak RSS is the row's own):
 #   parity        lammps-parity, LAMMPS protocol: 1 period (79,760 steps) untimed, 2 timed, median of 5
 #   fig2          fig2 scene (default contact model), 1 period untimed, 2 timed, median of 5
-#   skipping      parity-full (history + every observable) against the coulomb kernel, the
-#                 frictionless kernel and no observables: 1 period untimed, 1 timed, median of 3
+#   skipping      parity-full (history + every observable, 10 samples per period) against
+#                 parity-noobs (history, no observables); the coulomb and the frictionless kernel
+#                 (no observables) against parity-noobs: 1 period untimed, 1 timed, median of 3
 #   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
 #                 10,000 steps untimed, 10,000 timed (1/4 period in all), median of 3 (1 at 100x)
 #   threads       parity at threads = 1 and 2: hashes must be equal
@@ -42,8 +43,10 @@ row() { # label args...
 }
 
 echo "# vlayer $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?'), $(cc --version | head -1)"
-echo "# machine: $(nproc --all) cores,$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
-echo "# scenes built in C with the numbers of presets/lammps-parity.ini and fig2-segregation.ini"
+echo "# machine: $(nproc --all) cores,$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2); load average $(cut -d' ' -f1-3 /proc/loadavg) (shared: rates by CPU time)"
+for f in lammps-parity fig2-segregation; do
+  if [ -f "$ROOT/presets/$f.ini" ]; then echo "# scene: presets/$f.ini"; else echo "# scene: $f built in C (preset absent)"; fi
+done
 : >"$TMP/rows"
 row parity            parity              --reps $REPS --warm $P --timed $((2 * P))
 row fig2              fig2                --reps $REPS --warm $F --timed $((2 * F))
@@ -55,48 +58,55 @@ row scale-1x          parity --scale 1    --reps $SREPS --warm $SW --timed $ST
 row scale-10x         parity --scale 10   --reps $SREPS --warm $SW --timed $ST
 row scale-100x        parity --scale 100  --reps 1      --warm $SW --timed $ST
 
-LAMMPS_RATE=""
+LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
 if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
   printf '  running %-22s REPS=%s (1 period untimed, 2 timed)\n' lammps "$LAMMPS_REPS" >&2
-  if [ "$QUICK" = 1 ]; then
-    echo "# QUICK=1: LAMMPS still runs its own full protocol"
-  fi
-  REPS=$LAMMPS_REPS bash /work/shared/peers/lammps/run.sh >"$TMP/lammps" 2>&1 || true
+  [ "$QUICK" = 1 ] && echo "# QUICK=1: LAMMPS still runs its own full protocol"
+  OUT="$TMP/lmp" REPS=$LAMMPS_REPS bash /work/shared/peers/lammps/run.sh >"$TMP/lammps" 2>&1 || true
   LAMMPS_RATE=$(tail -1 "$TMP/lammps" | awk '/particle-steps\/s/ {print $1}')
+  # LAMMPS's CPU-time rate: its Loop time (wall) times its own "% CPU use"
+  LAMMPS_CPU_RATE=$(for f in "$TMP"/lmp/log.np1.*; do
+      awk '/^Loop time of/ {t = $4; s = $9; n = $12} /% CPU use/ {c = $1 + 0}
+           END {if (c > 0) printf "%.6g\n", n * s / (t * c / 100)}' "$f"; done |
+    sort -g | awk '{a[NR] = $1} END {if (NR) print (NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2)}')
   sed 's/^/# lammps: /' "$TMP/lammps" | grep -v '^# lammps: # lammps' || true
 fi
 "$BIN" threads --reps $SREPS --warm $SW --timed $ST >"$TMP/threads" || true
 
 {
-  printf '# %-20s %8s %8s %9s %4s %9s %11s %21s %8s %6s %s\n' case N warm timed reps \
-    ns/p-step p-steps/s "min..max p-steps/s" RSS_MB B/part hash
+  printf '# %-20s %7s %6s %7s %4s %9s %10s %10s %21s %7s %6s %s\n' case N warm timed reps \
+    ns/p-step p-steps/s "wall p/s" "wall min..max" RSS_MB B/part hash
+  printf '# %-20s %7s %6s %7s %4s %9s %10s\n' "" "" "" "" "" "(CPU)" "(CPU)"
   awk -F'\t' '$2 == "FAILED" {print "  " $0; next}
-    {printf "  %-20s %8s %8s %9s %4s %9s %11s %10s..%-10s %8s %6s %s\n", $1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12}' \
+    {printf "  %-20s %7s %6s %7s %4s %9s %10s %10s %10s..%-10s %7s %6s %s\n", $1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13}' \
     "$TMP/rows"
   echo
-  awk -F'\t' -v lr="$LAMMPS_RATE" '
-    $1 == "parity" { p = $7 } $1 == "parity-full" { full = $6 }
+  awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" '
+    $1 == "parity" { p = $7; pw = $8 } $1 == "parity-full" { full = $6 }
     $1 == "parity-coulomb" { cou = $6 } $1 == "parity-frictionless" { fr = $6 } $1 == "parity-noobs" { no = $6 }
-    $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $10 }
+    $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
     END {
-      if (lr != "") printf "  LAMMPS 1 core (same run): %.4g particle-steps/s; vlayer/LAMMPS = %.2f\n", lr, p / lr
-      else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
-      if (full > 0) printf "  skipping (time relative to parity-full): coulomb %.2f, frictionless %.2f, no observables %.2f\n", cou / full, fr / full, no / full
+      if (lr != "") {
+        printf "  LAMMPS 1 core, same run: %.4g particle-steps/s (wall, median), %.4g (CPU time)\n", lr, lc
+        printf "  vlayer / LAMMPS on lammps-parity, 1 core: %.2f by CPU time, %.2f by wall time\n", p / lc, pw / lr
+      } else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
+      if (full > 0) printf "  skipping: no observables / full = %.2f; kernels against history (no observables): coulomb %.2f, frictionless %.2f (cost per particle-step)\n", no / full, cou / no, fr / no
       if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x): 10x %.2f, 100x %.2f (bound 1.5)\n", s10 / s1, s100 / s1
       if (n100 > 0) printf "  memory at 100x: peak RSS %.0f bytes per particle (bound 1024)\n", rss100 * 1048576 / n100
     }' "$TMP/rows"
   awk -F'\t' '$2 == "FAILED" {print "  threads: FAILED " $3; next}
-    {printf "  threads: hash at 1 thread %s, at 2 threads %s: %s; rate 1 thread %s, 2 threads %s p-steps/s (%.2fx)\n", $8, $9, $10, $6, $7, $7 / $6}' \
+    {printf "  threads: hash at 1 thread %s, at 2 threads %s: %s; wall rate 1 thread %s, 2 threads %s p-steps/s (%.2fx)\n", $8, $9, $10, $6, $7, $7 / $6}' \
     "$TMP/threads"
   if [ -n "$LAMMPS_RATE" ]; then
-    awk -F'\t' -v lr="$LAMMPS_RATE" '{printf "  2 threads / LAMMPS 1 core = %.2f\n", $7 / lr}' "$TMP/threads"
+    awk -F'\t' -v lr="$LAMMPS_RATE" '$2 != "FAILED" {printf "  2 threads / LAMMPS 1 core (wall) = %.2f\n", $7 / lr}' "$TMP/threads"
   fi
 } | tee "$TMP/table"
 {
-  echo "# make bench, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc --all) cores,$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
-  echo "# columns: case N warm_steps timed_steps reps ns_per_particle_step particle_steps_per_s min max peak_rss_MB bytes_per_particle hash"
+  echo "# make bench, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc --all) cores,$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2), load $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "# columns: case N warm_steps timed_steps reps ns_per_particle_step(cpu) particle_steps_per_s(cpu) particle_steps_per_s(wall) min(wall) max(wall) peak_rss_MB bytes_per_particle hash"
   cat "$TMP/rows"
-  [ -n "$LAMMPS_RATE" ] && echo "lammps	3432	79760	159520	$LAMMPS_REPS		$LAMMPS_RATE"
+  [ -n "$LAMMPS_RATE" ] && printf 'lammps\t3432\t79760\t159520\t%s\t\t%s\t%s\n' "$LAMMPS_REPS" "$LAMMPS_CPU_RATE" "$LAMMPS_RATE"
   sed 's/^/# /' "$TMP/threads"
+  sed 's/^/# /' "$TMP/table"
 } >"$OUTDIR/speed.tsv"
 echo "# written: docs/bench/speed.tsv"
