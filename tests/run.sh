@@ -1,7 +1,7 @@
 #!/bin/sh
 # tests/run.sh -- runs the whole suite; `make test` calls it as
 #   BUILD=<build dir> sh tests/run.sh
-# It runs every cmocka binary $BUILD/tests/test_*, the -O0 build of the
+# It runs every cmocka binary $BUILD/tests/test_*, the -O0 and -O2 builds of the
 # determinism test ($BUILD/O0/tests/test_determinism) when it exists, and
 # every executable tests/*_test.sh (with BUILD in the environment; exit 0
 # passes, 77 skips, anything else fails). Each cmocka test counts once, each
@@ -65,9 +65,11 @@ for bin in "$BUILD"/tests/test_*; do
   found=1
   run_cmocka "$bin" "$(basename "$bin")"
 done
-if [ -x "$BUILD/O0/tests/test_determinism" ]; then
-  run_cmocka "$BUILD/O0/tests/test_determinism" "test_determinism (-O0)"
-fi
+for opt in O0 O2; do
+  if [ -x "$BUILD/$opt/tests/test_determinism" ]; then
+    run_cmocka "$BUILD/$opt/tests/test_determinism" "test_determinism (-$opt)"
+  fi
+done
 if [ "$found" = 0 ]; then
   echo "no test binaries in $BUILD/tests: build them first (make test)"
   failed=$((failed + 1))
