@@ -25,25 +25,26 @@ awk -F'\t' '
     err[key, $2, $3] = $7; cpu[key, $2, $3] = $8; se[key, $3] = $9; val[key, $2, $3] = $5 }
   END {
     split("10 20 30 50 100 200", spc, " ")
-    printf "%-2s %-24s %-15s", "", "quantity", "integrator"
+    printf "%-2s %-24s %-19s", "", "quantity", "integrator"
     for (k = 1; k <= 6; k++) printf " %10s", "1/" spc[k]
     printf "\n"
     for (i = 1; i <= n; i++) {
       split(order[i], kq, "\t")
-      for (g = 1; g <= 2; g++) {
-        ig = g == 1 ? "verlet" : "verlet-predict"
+      split("verlet verlet-predict verlet-edge verlet-predict-edge", names, " ")
+      for (g = 1; g <= 4; g++) {
+        ig = names[g]
         if (!((order[i], ig, spc[1]) in err)) continue
-        printf "%-2s %-24s %-15s", kq[1], kq[2], ig
+        printf "%-2s %-24s %-19s", kq[1], kq[2], ig
         for (k = 1; k <= 6; k++) printf " %10.3g", err[order[i], ig, spc[k]]
         printf "\n"
       }
       if (kq[1] == "c") {
-        printf "%-2s %-24s %-15s", "", "  (stat. error / ref)", ""
+        printf "%-2s %-24s %-19s", "", "  (stat. error / ref)", ""
         for (k = 1; k <= 6; k++) { r = val[order[i], "verlet", spc[k]]; printf " %10.3g", (r != 0 ? se[order[i], spc[k]] / r : 0) }
         printf "\n"
       }
     }
-    printf "%-2s %-24s %-15s", "", "cpu_s (c, verlet)", ""
+    printf "%-2s %-24s %-19s", "", "cpu_s (c, verlet)", ""
     for (k = 1; k <= 6; k++) printf " %10.3g", cpu["c\tT_s", "verlet", spc[k]]
     printf "\n"
   }' "$OUT/accuracy.tsv"

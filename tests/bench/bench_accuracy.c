@@ -2,7 +2,7 @@
  *
  *   bench_accuracy [a|b|c|d ...] [--quick]
  *
- * For each integrator (verlet, verlet-predict) and dt/t_c in {1/10, 1/20,
+ * For each integrator (verlet, verlet-predict, verlet-edge, verlet-predict-edge) and dt/t_c in {1/10, 1/20,
  * 1/30, 1/50, 1/100, 1/200} it prints one TSV row per measured quantity:
  *
  *   part integrator steps_per_contact quantity value reference error cpu_s stat_err
@@ -40,10 +40,10 @@
 #define GAS_SPEED_M_S 0.3             /* rms initial speed of the gas [m/s] */
 #define GAS_DURATION_S 0.1            /* simulated time of the energy test [s] (2000 t_c) */
 #define GAS_SAMPLES 50                /* energy samples over the run */
-#define FIG2_WARM_PERIODS 2           /* untimed drive periods before sampling */
-#define FIG2_SAMPLE_PERIODS 6         /* periods averaged over */
+#define FIG2_WARM_PERIODS 1           /* untimed drive periods before sampling */
+#define FIG2_SAMPLE_PERIODS 4         /* periods averaged over */
 #define FIG2_SAMPLE_DT_S 2.0e-4       /* sampling interval [s] (4 t_c) */
-#define FIG2_BLOCKS 6                 /* blocks for the standard error */
+#define FIG2_BLOCKS 4                 /* blocks for the standard error */
 #define GCONTACT_HALF_WIDTH_M 0.2e-3  /* G_LL(contact): r in 2 r_L +- this [m] */
 #define REF_STEPS_PER_CONTACT 500.0   /* reference of (c) */
 #define OBLIQUE_REF_STEPS 5000.0      /* reference of (d) */
@@ -51,8 +51,12 @@
 
 static const double spc_list[] = { 10, 20, 30, 50, 100, 200 };
 #define N_SPC (sizeof spc_list / sizeof spc_list[0])
-static const vl_integrator integrators[] = { VL_INTEGRATOR_VERLET, VL_INTEGRATOR_VERLET_PREDICT };
-static const char *integrator_names[] = { "verlet", "verlet-predict" };
+static const vl_integrator integrators[] = { VL_INTEGRATOR_VERLET, VL_INTEGRATOR_VERLET_PREDICT,
+                                             VL_INTEGRATOR_VERLET_EDGE,
+                                             VL_INTEGRATOR_VERLET_PREDICT_EDGE };
+static const char *integrator_names[] = { "verlet", "verlet-predict", "verlet-edge",
+                                          "verlet-predict-edge" };
+#define N_INTEG (int)(sizeof integrators / sizeof integrators[0])
 
 static int quick;
 
@@ -175,7 +179,7 @@ static void part_a(void)
     static const char *names[] = { "ss", "sL", "LL", "s-plate", "L-plate" };
     vl_scene s0 = vl_scene_default();
     const double e = s0.restitution, tc = s0.contact_time_s;
-    for (int ig = 0; ig < 2; ig++)
+    for (int ig = 0; ig < N_INTEG; ig++)
         for (size_t k = 0; k < N_SPC; k++) {
             double spc = spc_list[k];
             double se = 0.0, st = 0.0, we = 0.0, wt = 0.0, sev = 0.0, stv = 0.0;
@@ -230,7 +234,7 @@ static double gas_energy(const vl_world *w, const vl_scene *s)
 
 static void part_b(void)
 {
-    for (int ig = 0; ig < 2; ig++)
+    for (int ig = 0; ig < N_INTEG; ig++)
         for (size_t k = 0; k < N_SPC; k++) {
             double spc = spc_list[k];
             vl_scene s = vl_scene_default();
@@ -353,7 +357,7 @@ static void part_c(void)
     row('c', 0, REF_STEPS_PER_CONTACT, "T_s", ref.T_s, ref.T_s, 0, ref.cpu, ref.se_Ts);
     row('c', 0, REF_STEPS_PER_CONTACT, "T_L", ref.T_L, ref.T_L, 0, ref.cpu, ref.se_TL);
     row('c', 0, REF_STEPS_PER_CONTACT, "G_LL_contact", ref.G, ref.G, 0, ref.cpu, ref.se_G);
-    for (int ig = 0; ig < 2; ig++)
+    for (int ig = 0; ig < N_INTEG; ig++)
         for (size_t k = 0; k < N_SPC; k++) {
             double spc = spc_list[k];
             fig2_obs o = fig2_run(ig, spc);
@@ -416,7 +420,7 @@ static void part_d(void)
                OBLIQUE_REF_STEPS, half.spin, 0.5 * OBLIQUE_REF_STEPS, fabs(ref.spin - half.spin) / fabs(ref.spin));
         printf("# d ref_check %s: %.10g vs %.10g, rel diff %.2g\n", qv, ref.vt, half.vt,
                fabs(ref.vt - half.vt) / fabs(ref.vt));
-        for (int ig = 0; ig < 2; ig++)
+        for (int ig = 0; ig < N_INTEG; ig++)
             for (size_t k = 0; k < N_SPC; k++) {
                 double spc = spc_list[k];
                 double es = 0.0, ev = 0.0, ms = 0.0, mv = 0.0;
