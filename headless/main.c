@@ -74,7 +74,8 @@ static void usage(FILE *f)
             "  --out DIR                output directory (default runs/<preset>-<seed>/)\n"
             "  --threads N              worker threads (run.threads; same bits at any count)\n"
             "  --resume FILE            continue from a checkpoint.bin of the same scene\n"
-            "  --replay FILE            re-run a recording; exit 3 at the first hash that differs\n"
+            "  --replay FILE            re-run a recording (writes no files); exit 3 at the\n"
+            "                           first hash that differs, naming the step\n"
             "  --hash-every N           write record.txt with the state hash every N steps\n"
             "  --force                  replace outputs that already exist in DIR\n"
             "  --quiet                  no progress on stderr\n"
@@ -192,9 +193,10 @@ static int parse_args(int argc, char **argv, args *a)
     if (!a->preset && !a->replay) return fail(HL_EXIT_INPUT, "no preset given (see --help)");
     if (a->n_lengths > 1)
         return fail(HL_EXIT_INPUT, "conflicting run lengths: give one of --steps, --cycles, --duration");
-    if (a->replay && (a->n_lengths || a->resume || a->hash_every))
-        return fail(HL_EXIT_INPUT, "--replay takes its run length and hashes from the recording: "
-                    "no --steps/--cycles/--duration/--resume/--hash-every with it");
+    if (a->replay && (a->n_lengths || a->resume || a->hash_every || a->out || a->force))
+        return fail(HL_EXIT_INPUT, "--replay takes its run length and hashes from the recording "
+                    "and writes no files: no --steps/--cycles/--duration/--resume/--hash-every/"
+                    "--out/--force with it");
     return 0;
 }
 

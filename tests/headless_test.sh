@@ -249,8 +249,9 @@ rc=$?
 [ "$rc" = 3 ] && grep -q "replay diverged at step 1500" "$T/tampered.log" && ok ||
   bad "tampered recording: exit $rc (expected 3 naming step 1500): $(tail -c 300 "$T/tampered.log")"
 head -n 20 "$T/rec/record.txt" >"$T/cut-rec.txt"
-expect_bad truncated-recording "scene text ends\|without an 'end" --replay "$T/cut-rec.txt" --out "$T/out-truncated-recording"
-expect_bad replay-other-preset "another scene" presets/fig5-extrapeak.ini --replay "$T/rec/record.txt" --out "$T/out-replay-other-preset"
+expect_bad truncated-recording "scene text ends\|without an 'end" --replay "$T/cut-rec.txt"
+expect_bad replay-other-preset "another scene" presets/fig5-extrapeak.ini --replay "$T/rec/record.txt"
+expect_bad replay-with-out "writes no files" --replay "$T/rec/record.txt" --out "$T/out-replay-with-out"
 
 # ----------------------------------------------------------------- help
 "$H" --help >"$T/help" 2>&1 && ok || bad "--help did not exit 0"
