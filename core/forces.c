@@ -76,7 +76,7 @@ ALWAYS_INLINE double edge_weight(double delta, double d_prev, double d_next)
  * into the layer, rz the contact point's z offset from the centre. */
 ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta, double zb_v,
                                  double zb_prev, const vsrc *vd, const int FRIC, const bool EDGE,
-                                 const bool acc, double acc_out[3])
+                                 const bool acc, double acc_out[1])
 {
     vl_arrays *a = &w->a;
     const vl_law *l = &w->wall[a->species[i]];
@@ -124,15 +124,11 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
         a->ty[i] += rz * ft[0];
     }
     a->fz[i] += nz * fn;
-    if (acc) {
-        double fz = nz * fn;
-        acc_out[0] += w->dt * (ft[0] * vt[0] + ft[1] * vt[1] + fz * (vd->vz[i] - zb_v));
-        /* the plate receives -F; the work it does on the sphere is F . v_plate */
-        acc_out[1] += w->dt * fz * zb_v;
-        acc_out[2] += 0.5 * l->k_n * delta * delta;
+    if (acc) { /* elastic energy; the work is summed after the step (observe.c) */
+        acc_out[0] += 0.5 * l->k_n * delta * delta;
         if (FRIC == FRIC_HISTORY) {
             const double *xi = &a->plate_xi[6 * i + 3 * plate];
-            acc_out[2] += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1]);
+            acc_out[0] += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1]);
         }
     }
 }
@@ -149,8 +145,10 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
     const double zt = zb + w->gap, g = w->gravity;
     const double drag = w->param[VL_PARAM_DRAG_FORCE];
     const int64_t ndrag = drag != 0.0 ? w->scene.measure.drag_count : 0;
-    double sums[3] = { 0.0, 0.0, 0.0 }; /* plate work rel., plate drive work, elastic */
-    double drag_work = 0.0;
+    double sums[1] = { 0.0 }; /* elastic [J] */
+    /* energy balance: gravity + drag + plates per sphere, for the work sums
+     * at full-step velocities after the forces (vl__obs_power) */
+    double *body = acc ? vl__obs_body(w) : NULL;
     for (size_t i = b; i < e; i++) {
         a->fx[i] = 0.0;
         a->fy[i] = 0.0;
@@ -176,15 +174,14 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
         }
         if (ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag) {
             a->fx[i] += drag;
-            if (acc) drag_work += w->dt * drag * vd.vx[i];
+        }
+        if (acc && body) {
+            double *bo = body + 6 * i;
+            bo[0] = a->fx[i]; bo[1] = a->fy[i]; bo[2] = a->fz[i];
+            if (FRIC != FRIC_NONE) { bo[3] = a->tx[i]; bo[4] = a->ty[i]; bo[5] = a->tz[i]; }
         }
     }
-    if (acc) { /* only on serial steps: see vl__forces */
-        w->work_plate_rel_J += sums[0];
-        w->work_drive_J += sums[1];
-        w->elastic_J += sums[2];
-        w->work_drag_J += drag_work;
-    }
+    if (acc) w->elastic_J += sums[0]; /* only on serial steps: see vl__forces */
 }
 
 /* ------------------------------------------------------------------- pairs */
@@ -317,7 +314,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
     const vsrc vd = damping_velocities(a, FRIC, PRED);
     uint64_t contacts = 0;
     double worst = w->counters.max_overlap_ratio;
-    double work = 0.0, elastic = 0.0;
+    double elastic = 0.0;
     for (size_t i = 0; i < n; i++) {
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         if (pb == pe) continue;
@@ -351,10 +348,6 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
             if (acc) {
                 const vl_law *l = o.law;
                 w->virial[si][a->species[j]] += o.dx * o.f[0] + o.dy * o.f[1];
-                double pw = o.fn * o.vn;
-                if (FRIC != FRIC_NONE)
-                    pw += o.ft[0] * o.vt[0] + o.ft[1] * o.vt[1] + o.ft[2] * o.vt[2];
-                work += w->dt * pw;
                 elastic += 0.5 * l->k_n * o.delta * o.delta;
                 if (FRIC == FRIC_HISTORY) {
                     const double *xi = o.xi_new;
@@ -365,10 +358,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
         a->fx[i] += fxi; a->fy[i] += fyi; a->fz[i] += fzi;
         if (FRIC != FRIC_NONE) { a->tx[i] += txi; a->ty[i] += tyi; a->tz[i] += tzi; }
     }
-    if (acc) {
-        w->work_pairs_J += work;
-        w->elastic_J += elastic;
-    }
+    if (acc) w->elastic_J += elastic;
     w->counters.contacts = contacts;
     w->counters.max_overlap_ratio = worst;
 }
@@ -448,6 +438,7 @@ ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool P
             body_plates(w, 0, w->n, FRIC, PRED, EDGE, true);                           \
             w->pass = VL_PASS_PAIRS;                                                   \
             pairs_serial(w, FRIC, PRED, EDGE, true);                                   \
+            if (w->scene.measure.energy) vl__obs_power(w);                             \
         } else {                                                                       \
             w->pass = VL_PASS_PLATES;                                                  \
             body_plates(w, 0, w->n, FRIC, PRED, EDGE, false);                          \

@@ -158,6 +158,12 @@ size_t vl__obs_size(const vl_scene *s);
 void vl__obs_init(vl_world *w);
 void vl__obs_sample(vl_world *w);     /* called after a step when a sample is due */
 uint64_t vl__obs_hash(const vl_world *w, uint64_t h);
+/* Energy balance (measure.energy): per-sphere gravity + drag + plate force and
+ * torque [N, N m], 6 per slot, that body_plates stores on accumulating steps
+ * (NULL when off); after the pair forces, vl__obs_power adds the step's work
+ * of each force class at the full-step velocities v + dt/2 f/m. */
+double *vl__obs_body(vl_world *w);
+void vl__obs_power(vl_world *w);
 /* Adds the pair counts of projected distances (minimum image, points inside
  * the box) into hist[k], bin k = [k bin, (k+1) bin); same: a and b are one set. */
 void vl__gr_count(const double *xa, const double *ya, size_t na, const double *xb,

@@ -20,6 +20,7 @@
 #define SMALL 1
 #define ALIGN 64u
 #define VL_OBS_FIT_REWEIGHT 2 /* refits with weights from the fitted curve */
+enum { EN_PAIRS = 0, EN_PLATE_REL, EN_DRIVE, EN_DRAG, ENERGY_CLASSES };
 
 typedef struct obs_head {
     uint64_t samples;         /* since init or reset */
@@ -34,6 +35,10 @@ typedef struct obs_head {
     double e0_mech_J;         /* kinetic + potential at the baseline [J] */
     double e0_elastic_J;      /* elastic at the baseline [J] */
     double w0_pairs_J, w0_plate_rel_J, w0_drive_J, w0_drag_J; /* work integrals then [J] */
+    /* the last step's dt/2 F.v per class (pairs, plates rel., drive, drag) and
+     * dt^2/8 sum |F|^2/m + |T|^2/I: the trapezoid's end corrections [J] */
+    double half_J[ENERGY_CLASSES], q_J;
+    double half0_J[ENERGY_CLASSES], q0_J; /* the same at the baseline [J] */
     double vdist_out[VL_MAX_SPECIES];   /* values beyond the histogram range */
     double vdist_total[VL_MAX_SPECIES]; /* values offered */
     double seg_fraction, seg_neighbours; /* last sample [1] */
@@ -57,6 +62,7 @@ typedef struct obs_layout {
     bool gather;                  /* projected positions gathered per sample */
     /* byte offsets */
     size_t o_cur, o_s1, o_s2, o_vhist, o_gx, o_gy, o_gstart, o_parent, o_ring, o_lag, o_series;
+    size_t o_body; /* energy: 6 doubles per slot, 0 when off */
 } obs_layout;
 
 enum { LAG_CNT = 0, LAG_SXX_U, LAG_CNT_T, LAG_SX_T, LAG_SXX_T, LAG_SYY_T, LAG_FIELDS };
@@ -121,6 +127,8 @@ static void lay_out(const vl_scene *s, obs_layout *L)
     L->o_ring = off; off = up(off + ring * sizeof(double));
     L->o_lag = off; off = up(off + L->lags * LAG_FIELDS * sizeof(double));
     L->o_series = off; off = up(off + L->series * VL_COL_COUNT * sizeof(double));
+    L->o_body = m->energy ? off : 0;
+    off = up(off + (m->energy ? 6 * L->n : 0) * sizeof(double));
     L->bytes = off;
 }
 
@@ -439,6 +447,8 @@ void vl__obs_sample(vl_world *w)
             H->w0_plate_rel_J = w->work_plate_rel_J;
             H->w0_drive_J = w->work_drive_J;
             H->w0_drag_J = w->work_drag_J;
+            memcpy(H->half0_J, H->half_J, sizeof H->half_J);
+            H->q0_J = H->q_J;
         }
         vl_obs_energy e;
         vl_obs_get_energy(w, &e);
@@ -467,6 +477,75 @@ void vl__obs_sample(vl_world *w)
         size_t r = (size_t)H->series_len++;
         for (int c = 0; c < VL_COL_COUNT; c++) series_col(w, &L, c)[r] = row[c];
     }
+}
+
+/* ---------------------------------------------------------------- energy */
+
+double *vl__obs_body(vl_world *w)
+{
+    if (!w->scene.measure.energy || w->a.obs == NULL) return NULL;
+    obs_layout L;
+    lay_out(&w->scene, &L);
+    return L.o_body ? PTR(w, L.o_body, double) : NULL;
+}
+
+/* Velocity Verlet's exact bookkeeping: KE(N) - KE(0) is the trapezoid sum
+ * over steps of dt F_n . v_n with the full-step v_n = v_{n-1/2} + dt/2 F_n/m,
+ * minus dt^2/8 sum |F|^2/m at the ends (and the same for spins). So each
+ * class's step work is dt F_n . v_n; v_n is formed here, before the closing
+ * kick, exactly as that kick forms it. Pair forces per sphere are the total
+ * minus the stored body part: summed over spheres, F_i . v_i is the contact
+ * power F . (v_j - v_i) of every pair (tangential and rolling included).
+ * Gravity is not summed: its work is minus the change of the potential,
+ * up to g dt^2/4 times the change of the total vertical force. */
+void vl__obs_power(vl_world *w)
+{
+    double *body = vl__obs_body(w);
+    if (!body) return;
+    const vl_arrays *a = &w->a;
+    const double h = 0.5 * w->dt, g = w->gravity;
+    const double drag = w->param[VL_PARAM_DRAG_FORCE];
+    const int64_t ndrag = drag != 0.0 ? w->scene.measure.drag_count : 0;
+    const bool spin = a->tx != NULL;
+    double zb, vzb;
+    vl__plate(w, w->step, &zb, &vzb);
+    double p[ENERGY_CLASSES] = { 0.0 }; /* [W] */
+    double q = 0.0;                     /* sum |F|^2/m + |T|^2/I [N^2/kg] */
+    for (size_t i = 0; i < w->n; i++) {
+        const double *bo = body + 6 * i;
+        const double s = h * a->inv_mass[i];
+        const double vx = a->vx[i] + s * a->fx[i], vy = a->vy[i] + s * a->fy[i],
+                     vz = a->vz[i] + s * a->fz[i]; /* v_n [m/s] */
+        double fd = 0.0; /* drag on this sphere [N] */
+        if (ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag)
+            fd = drag;
+        /* plate force: the body force less gravity and drag [N] */
+        const double px = bo[0] - fd, py = bo[1], pz = bo[2] + a->mass[i] * g;
+        double pp = px * vx + py * vy + pz * vz;
+        double pc = (a->fx[i] - bo[0]) * vx + (a->fy[i] - bo[1]) * vy + (a->fz[i] - bo[2]) * vz;
+        q += (a->fx[i] * a->fx[i] + a->fy[i] * a->fy[i] + a->fz[i] * a->fz[i]) * a->inv_mass[i];
+        if (spin) {
+            const double si = h * a->inv_inertia[i];
+            const double wx = a->wx[i] + si * a->tx[i], wy = a->wy[i] + si * a->ty[i],
+                         wz = a->wz[i] + si * a->tz[i]; /* omega_n [rad/s] */
+            pp += bo[3] * wx + bo[4] * wy + bo[5] * wz;
+            pc += (a->tx[i] - bo[3]) * wx + (a->ty[i] - bo[4]) * wy + (a->tz[i] - bo[5]) * wz;
+            q += (a->tx[i] * a->tx[i] + a->ty[i] * a->ty[i] + a->tz[i] * a->tz[i]) *
+                 a->inv_inertia[i];
+        }
+        /* the plates move along z only: their drive work is F_z v_plate */
+        p[EN_DRIVE] += pz * vzb;
+        p[EN_PLATE_REL] += pp - pz * vzb;
+        p[EN_PAIRS] += pc;
+        p[EN_DRAG] += fd * vx;
+    }
+    w->work_pairs_J += w->dt * p[EN_PAIRS];
+    w->work_plate_rel_J += w->dt * p[EN_PLATE_REL];
+    w->work_drive_J += w->dt * p[EN_DRIVE];
+    w->work_drag_J += w->dt * p[EN_DRAG];
+    obs_head *H = head(w);
+    for (int c = 0; c < ENERGY_CLASSES; c++) H->half_J[c] = h * p[c];
+    H->q_J = 0.5 * h * h * q; /* dt^2/8 */
 }
 
 /* ------------------------------------------------------------------ pulls */
@@ -775,12 +854,21 @@ vl_code vl_obs_get_energy(const vl_world *w, vl_obs_energy *out)
         out->work_plates_J = out->work_drag_J = out->dissipated_J = out->residual_J = NAN;
         return VL_OK;
     }
-    double wp = w->work_pairs_J - H->w0_pairs_J, wr = w->work_plate_rel_J - H->w0_plate_rel_J;
-    out->work_plates_J = w->work_drive_J - H->w0_drive_J;
-    out->work_drag_J = w->work_drag_J - H->w0_drag_J;
+    /* trapezoid: the running sums weigh both ends fully; take half of each off */
+    double W[ENERGY_CLASSES];
+    const double w_now[ENERGY_CLASSES] = { w->work_pairs_J, w->work_plate_rel_J, w->work_drive_J,
+                                           w->work_drag_J };
+    const double w_then[ENERGY_CLASSES] = { H->w0_pairs_J, H->w0_plate_rel_J, H->w0_drive_J,
+                                            H->w0_drag_J };
+    for (int c = 0; c < ENERGY_CLASSES; c++)
+        W[c] = (w_now[c] - w_then[c]) - (H->half_J[c] - H->half0_J[c]);
+    out->work_plates_J = W[EN_DRIVE];
+    out->work_drag_J = W[EN_DRAG];
+    const double contact = W[EN_PAIRS] + W[EN_PLATE_REL];
     /* contact work = -(elastic gained) - dissipated */
-    out->dissipated_J = -(wp + wr) - (w->elastic_J - H->e0_elastic_J);
-    out->residual_J = (ke + pe - H->e0_mech_J) - (out->work_plates_J + out->work_drag_J + wp + wr);
+    out->dissipated_J = -contact - (w->elastic_J - H->e0_elastic_J);
+    out->residual_J = (ke + pe - H->e0_mech_J) + (H->q_J - H->q0_J) -
+                      (out->work_plates_J + out->work_drag_J + contact);
     return VL_OK;
 }
 

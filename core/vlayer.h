@@ -413,11 +413,15 @@ typedef struct vl_obs_diffusion {
 vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out);
 
 /* ---- Energy balance since the first sample after init or reset (lab frame).
- * residual = change of (kinetic + potential) - (work by the plates + work by
- * the drag + work of the contact forces): an integration error. The kernels
- * sum the contact power at half-step velocities, a first-order quadrature, so
- * the residual falls in proportion to dt (about 30 % of the plates' work at
- * t_c/50 in a driven layer); dissipated inherits it. */
+ * Each force class's work is velocity Verlet's own: the force of step n times
+ * the full-step velocity v_n, trapezoid over the steps, so that
+ * change of kinetic = sum of the works - change of dt^2/8 sum |F|^2/m
+ * exactly (spins alike). residual = change of (kinetic + potential) + that
+ * dt^2 term - (work by the plates + work by the drag + work of the contact
+ * forces); what remains is gravity's g dt^2/4 times the change of the total
+ * vertical force, plus rounding. dissipated = -(contact work) - change of the
+ * elastic energy, so it also holds the integrator's energy error (the whole
+ * of it in an elastic layer). */
 typedef struct vl_obs_energy {
     double kinetic_J;     /* now: translation + rotation [J] */
     double potential_J;   /* now: gravity, z from 0 [J] */

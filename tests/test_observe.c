@@ -317,35 +317,88 @@ static void test_snapshot_resumes_averages_and_reset_clears(void **state)
     vt_world_free(&b);
 }
 
-/* The energy balance of a driven mixture closes up to a residual that is an
- * integration error: it falls in proportion to dt (the contact power is
- * summed at the kernels' half-step velocities, a first-order quadrature). */
-static double residual_over_work(double steps_per_contact)
+/* Energy balance of a driven mixture with friction, drag and every force
+ * class at work. Velocity Verlet's bookkeeping (each force's work with the
+ * full-step velocity, trapezoid ends, the dt^2/8 |F|^2/m term) closes the
+ * balance exactly but for gravity's g dt^2/4 times the change of the total
+ * vertical force between the baseline and now: the residual must equal that
+ * term to rounding. With the half-step velocities of the kernels it was
+ * 30 % of the plates' work at t_c/50. */
+typedef struct energy_run {
+    double w_plates, dissipated, residual, predicted, kinetic_change; /* [J] */
+    double step_error; /* mean |change of dissipated| between series rows [J] */
+} energy_run;
+
+static double total_fz(const vl_world *w)
+{
+    double f = 0.0;
+    for (size_t i = 0; i < w->n; i++) f += w->a.fz[i];
+    return f;
+}
+
+static energy_run energy_balance(double steps_per_contact, double restitution)
 {
     vl_scene s = vt_scene_counts(12, 120);
     s.lx_m = s.ly_m = 0.04;
     s.measure.energy = 1;
-    s.measure.sample_every = 10;
+    s.measure.sample_every = (int64_t)(steps_per_contact / 5.0); /* samples 10 us apart */
+    s.measure.drag_count = 2;
+    s.measure.drag_force_N = 1e-4;
     s.initial_speed_m_s = 0.2;
     s.steps_per_contact = steps_per_contact;
+    s.restitution = s.restitution_wall = restitution;
+    if (restitution == 1.0) s.friction = s.friction_wall = 0.0; /* nothing dissipates */
     vt_world t = vt_world_must(&s);
+    /* the baseline is the first sample, at step sample_every */
+    assert_int_equal(vl_world_step(t.w, (uint64_t)s.measure.sample_every), VL_OK);
+    double fz0 = total_fz(t.w), ke0, pe0;
+    vl_world_energy(t.w, &ke0, &pe0);
     assert_int_equal(vl_world_step(t.w, (uint64_t)(0.1 / vl_world_dt(t.w))), VL_OK);
     vl_obs_energy E;
     assert_int_equal(vl_obs_get_energy(t.w, &E), VL_OK);
-    printf("  t_c/%.0f: W_plates %.4g J, dissipated %.4g J, residual %.4g J\n", steps_per_contact,
-           E.work_plates_J, E.dissipated_J, E.residual_J);
-    assert_true(E.work_plates_J > 0.0 && E.dissipated_J > 0.0);
+    const double dt = vl_world_dt(t.w);
+    energy_run r = { E.work_plates_J, E.dissipated_J, E.residual_J,
+                     t.w->gravity * dt * dt / 4.0 * (fz0 - total_fz(t.w)), E.kinetic_J - ke0, 0.0 };
+    static double d[4000];
+    size_t len = vl_obs_get_series(t.w, VL_COL_DISSIPATED, d, 4000);
+    for (size_t k = 1; k < len; k++) r.step_error += fabs(d[k] - d[k - 1]) / (double)(len - 1);
+    printf("  e = %.2f, t_c/%.0f: W_plates %.6g J, W_drag %.3g J, dissipated %.6g J, residual "
+           "%.3g J (gravity term %.3g J)\n", restitution, steps_per_contact, E.work_plates_J,
+           E.work_drag_J, E.dissipated_J, E.residual_J, r.predicted);
+    assert_true(E.work_drag_J != 0.0);
     vt_world_free(&t);
-    return E.residual_J / E.work_plates_J;
+    return r;
 }
 
-static void test_energy_residual_falls_linearly_with_dt(void **state)
+static void test_energy_residual_is_gravity_dt2_boundary_term(void **state)
 {
     (void)state;
-    double r50 = residual_over_work(50.0), r100 = residual_over_work(100.0);
-    printf("  residual / W_plates: %.3f at t_c/50, %.3f at t_c/100 (ratio %.2f)\n", r50, r100,
-           r100 / r50);
-    assert_true(r100 / r50 > 0.3 && r100 / r50 < 0.7);
+    const double spc[2] = { 50.0, 100.0 };
+    for (int k = 0; k < 2; k++) {
+        energy_run r = energy_balance(spc[k], 0.9);
+        assert_true(r.w_plates > 0.0 && r.dissipated > 0.0);
+        assert_true(r.dissipated < r.w_plates + fabs(r.kinetic_change) + 1e-3);
+        /* rounding of ~10^4 steps of sums of ~10^-3 J terms: far below 1e-9 */
+        assert_true(fabs(r.residual - r.predicted) < 1e-9 * r.w_plates);
+        assert_true(fabs(r.residual) < 1e-6 * r.w_plates);
+    }
+}
+
+/* In an elastic, frictionless layer nothing is dissipated: "dissipated" is
+ * then velocity Verlet's energy error, second order in dt. Each contact's
+ * error has either sign, so the total is a random walk; its mean step
+ * between rows equally spaced in time (the same number of contacts) is what
+ * falls by 4 when dt halves. */
+static void test_elastic_layer_energy_error_is_second_order(void **state)
+{
+    (void)state;
+    energy_run a = energy_balance(50.0, 1.0), b = energy_balance(100.0, 1.0);
+    double ra = a.step_error / a.w_plates, rb = b.step_error / b.w_plates;
+    printf("  mean |energy error step| / W_plates: %.3g at t_c/50, %.3g at t_c/100 (ratio %.2f); "
+           "totals %.3g, %.3g\n", ra, rb, ra / rb, a.dissipated / a.w_plates,
+           b.dissipated / b.w_plates);
+    assert_true(fabs(a.dissipated) < 1e-3 * a.w_plates);
+    assert_true(ra / rb > 3.0 && ra / rb < 5.3);
 }
 
 /* The series keeps its capacity by dropping every other row: times stay
@@ -378,7 +431,8 @@ int main(void)
         cmocka_unit_test(test_msd_of_free_sphere_is_ballistic),
         cmocka_unit_test(test_msd_of_random_walk_gives_D_and_drift),
         cmocka_unit_test(test_snapshot_resumes_averages_and_reset_clears),
-        cmocka_unit_test(test_energy_residual_falls_linearly_with_dt),
+        cmocka_unit_test(test_energy_residual_is_gravity_dt2_boundary_term),
+        cmocka_unit_test(test_elastic_layer_energy_error_is_second_order),
         cmocka_unit_test(test_series_coarsens_when_full),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
