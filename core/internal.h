@@ -15,6 +15,7 @@
 #define VL_HASH_SEED 0xcbf29ce484222325ull
 #define VL_WORLD_MAGIC 0x766c6179657231ull /* "vlayer1" */
 #define VL_PLACEMENT_TRIES_PER_SPHERE 20000
+#define VL_LATTICE_MARGIN 1e-6     /* lattice placement: site spacing 2r(1 + this) */
 #define VL_PAIRS_MEANFIELD_FACTOR 4.0 /* automatic pair capacity: x ideal-gas pairs ... */
 #define VL_PAIRS_PER_PARTICLE 8.0     /* ... + this many per sphere */
 #define VL_HISTORY_FRACTION 4         /* contacts carried over a rebuild <= pairs / this */
