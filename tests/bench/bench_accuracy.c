@@ -40,10 +40,10 @@
 #define GAS_SPEED_M_S 0.3             /* rms initial speed of the gas [m/s] */
 #define GAS_DURATION_S 0.1            /* simulated time of the energy test [s] (2000 t_c) */
 #define GAS_SAMPLES 50                /* energy samples over the run */
-#define FIG2_WARM_PERIODS 1           /* untimed drive periods before sampling */
-#define FIG2_SAMPLE_PERIODS 4         /* periods averaged over */
+#define FIG2_WARM_PERIODS 3           /* untimed drive periods before sampling */
+#define FIG2_SAMPLE_PERIODS 6         /* periods averaged over */
 #define FIG2_SAMPLE_DT_S 2.0e-4       /* sampling interval [s] (4 t_c) */
-#define FIG2_BLOCKS 4                 /* blocks for the standard error */
+#define FIG2_BLOCKS 6                 /* blocks for the standard error */
 #define GCONTACT_HALF_WIDTH_M 0.2e-3  /* G_LL(contact): r in 2 r_L +- this [m] */
 #define REF_STEPS_PER_CONTACT 500.0   /* reference of (c) */
 #define OBLIQUE_REF_STEPS 5000.0      /* reference of (d) */
