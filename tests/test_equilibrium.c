@@ -1,15 +1,35 @@
 /* test_equilibrium.c -- the whole G -> fit -> T_dep pipeline where the answer
  * is known: an elastic, frictionless mixture of large and small spheres, no
  * drive, no gravity, plates at rest, thermalised from random velocities.
- *  - equipartition: T_s = T_L within the combined error;
- *  - at rho_s = 0.04 the depletion fit of ln G_LL gives P/T equal to the
- *    measured P_small / T within 20 % (Asakura-Oosawa in equilibrium).
+ *  - equipartition: T_s = T_L within the error;
+ *  - at rho_s = 0.04 the depletion fit of ln G_LL gives the Asakura-Oosawa
+ *    P/T: the small spheres' pressure over their temperature.
  * Contacts are softer than the default (t_c = 100 us) so that the run is
  * short. The initial velocities are rescaled per species to one temperature
  * (from equal speeds, exchange with the heavy large spheres takes ~0.5 s).
- * `make test` runs the short version, where the fit's statistical error is
- * ~25 %: there the fit must agree within 3 of its errors; VL_VALIDATE=1
- * (make validate) runs five times longer and asserts the 20 %.
+ *
+ * What was measured (11.5 s runs of this box, 25 large and 730 small):
+ *  - projection is not the issue: G_LL is of projected distances while V_ov
+ *    is of 3-D ones, but the centres of large spheres differ in height by at
+ *    most gap - 2 r_L = 1.2 mm; the projected G predicted by averaging
+ *    exp(c V_ov(sqrt(r^2 + dz^2))) over the measured heights (also with the
+ *    overlap lens cut by the plates) fits with a c 1.5-1.8 % above the plain
+ *    fit, and a 3-D G normalised for the slab gives c within 1-7 %;
+ *  - the pressure: AO's P is the small spheres' pressure where their centres
+ *    can be; the in-plane virial P_small averages over the whole box, V =
+ *    lx ly gap, of which the plates keep the centres out of 2 r_s of the gap
+ *    and the large spheres out of their exclusion spheres: P_small V / V_free
+ *    (V_free ~ 0.65 V here) is that pressure. For an ideal gas it is exactly
+ *    N_s T / V_free;
+ *  - the statistics: 25 large spheres keep their velocities for ~1 s (m_L /
+ *    k_drag), so blocks of 50 ms understate the error ~5x: fits of 1.15 s
+ *    windows scatter by ~1.1 in P/T over P_small/T (0.7 against P_small V /
+ *    V_free), while each reported ~0.3; runs of 11.5 s with 8 seeds gave
+ *    0.40 to 1.91 (that of `make validate` 0.752 +- 0.109 was one of them).
+ * So the error here is the scatter of independent windows, each longer than
+ * that memory; `make test` runs 4 (a check of sign and scale, honest error
+ * ~0.35), VL_VALIDATE=1 (make validate) runs 112, enough that the 20 % is a
+ * 3-sigma test.
  * A tracer test: a constant force F and 2F on tagged large spheres in the
  * same bath give terminal velocities in the ratio 2 (linear response). */
 #include "helpers.h"
@@ -22,9 +42,13 @@
 #define EQ_STEPS_PER_CONTACT 20  /* dt = 5 us */
 #define EQ_SPEED_M_S 0.5         /* rms initial speed [m/s] */
 #define EQ_WARMUP_S 0.15         /* G_LL relaxes from the random placement [s] */
-#define EQ_RUN_S 2.3             /* short version, including warmup [s] */
+#define EQ_RUN_S 2.3             /* drag test, short version, including warmup [s] */
 #define EQ_VALIDATE_FACTOR 5.0   /* make validate: this many times longer */
-#define EQ_FIT_TOL 0.20          /* |fitted P/T / (P_small/T) - 1| allowed (validate) */
+#define EQ_WINDOW_S 1.15         /* one independent depletion fit [s] */
+#define EQ_WINDOWS_SHORT 4       /* make test */
+#define EQ_WINDOWS_LONG 112      /* make validate: error ~0.07 of the ratio */
+#define EQ_FIT_TOL 0.20          /* |fitted P/T / (P/T)_AO - 1| allowed (validate) */
+#define EQ_FIT_ERR_LONG 0.067    /* honest error the validate run must reach: 20 % = 3 sigma */
 
 static bool long_run(void) { const char *v = getenv("VL_VALIDATE"); return v && v[0] == '1'; }
 
@@ -67,7 +91,40 @@ static void equipartition(vl_world *w)
     }
 }
 
-static void test_equilibrium_mixture_equipartition_and_depletion_fit(void **state)
+/* Volume of the sphere of radius R about height z0 between heights lo and
+ * hi (both within the sphere's reach or not): the sphere less two caps. */
+static double sphere_in_slab(double z0, double R, double lo, double hi)
+{
+    double v = 4.0 / 3.0 * M_PI * R * R * R;
+    double hb = fmin(fmax(lo - (z0 - R), 0.0), 2.0 * R); /* cap below lo [m] */
+    double ht = fmin(fmax((z0 + R) - hi, 0.0), 2.0 * R); /* cap above hi [m] */
+    v -= M_PI * hb * hb * (3.0 * R - hb) / 3.0;
+    v -= M_PI * ht * ht * (3.0 * R - ht) / 3.0;
+    return v;
+}
+
+/* The volume the small centres can reach: the slab r_s < z < gap - r_s less
+ * the large spheres' exclusion spheres (radius r_L + r_s) inside it; their
+ * mutual overlaps (a few pairs, ~40 mm^3 each) are neglected. */
+static double free_volume(const vl_world *w)
+{
+    const double rl = w->species_radius[0], rs = w->species_radius[1];
+    double v = w->lx * w->ly * (w->gap - 2.0 * rs);
+    for (size_t i = 0; i < w->n; i++)
+        if (w->a.species[i] == 0) v -= sphere_in_slab(w->a.z[i], rl + rs, rs, w->gap - rs);
+    return v;
+}
+
+typedef struct eq_stats { double s1, s2, n; } eq_stats; /* sums for mean and scatter */
+static void eq_add(eq_stats *q, double v) { q->s1 += v; q->s2 += v * v; q->n += 1.0; }
+static double eq_mean(const eq_stats *q) { return q->s1 / q->n; }
+static double eq_err(const eq_stats *q) /* standard error of the mean */
+{
+    double m = eq_mean(q);
+    return sqrt(fmax(q->s2 / q->n - m * m, 0.0) / (q->n - 1.0));
+}
+
+static void test_equilibrium_mixture_has_equipartition_and_AO_depletion(void **state)
 {
     (void)state;
     vl_scene s = bath_scene();
@@ -79,34 +136,48 @@ static void test_equilibrium_mixture_equipartition_and_depletion_fit(void **stat
     s.measure.depletion_fit = 1;
     vt_world t = vt_world_must(&s);
     equipartition(t.w);
-    double run = EQ_RUN_S * (long_run() ? EQ_VALIDATE_FACTOR : 1.0);
-    if (vl_world_step(t.w, (uint64_t)(run / vl_world_dt(t.w))) != VL_OK)
+    const double dt = vl_world_dt(t.w), V = t.w->lx * t.w->ly * t.w->gap;
+    if (vl_world_step(t.w, (uint64_t)(EQ_WARMUP_S / dt)) != VL_OK)
         fail_msg("%s", vl_world_status(t.w)->message);
-    vl_obs_temperature TL, Ts;
-    vl_obs_pressure P;
-    vl_obs_fit fit;
-    assert_int_equal(vl_obs_get_temperature(t.w, 0, &TL), VL_OK);
-    assert_int_equal(vl_obs_get_temperature(t.w, 1, &Ts), VL_OK);
-    assert_int_equal(vl_obs_get_pressure(t.w, &P), VL_OK);
-    assert_int_equal(vl_obs_get_depletion(t.w, &fit), VL_OK);
-    double ratio_T = Ts.T_J.mean / TL.T_J.mean;
-    double ratio_T_err = ratio_T * hypot(Ts.T_J.err / Ts.T_J.mean, TL.T_J.err / TL.T_J.mean);
-    double PoT = P.P_small_Pa.mean / Ts.T_J.mean;
-    double fit_ratio = fit.P_over_T_m3 / PoT;
-    printf("  N_L %lld, N_s %lld, %.1f s: T_s/T_L = %.4f +- %.4f (T_L %.4g J, Tz_L %.4g J)\n",
-           (long long)vl_scene_count(&s, 0), (long long)vl_scene_count(&s, 1), run, ratio_T,
-           ratio_T_err, TL.T_J.mean, TL.Tz_J.mean);
-    printf("  P_small/T = %.4g 1/m^3, fitted P/T = %.4g +- %.3g (%d bins, chi2/dof %.2f): "
-           "ratio %.3f +- %.3f; T_dep/T_s = %.3f\n", PoT, fit.P_over_T_m3, fit.P_over_T_err_m3,
-           fit.points, fit.chi2_dof, fit_ratio, fit.P_over_T_err_m3 / PoT,
-           fit.T_dep_J.mean / Ts.T_J.mean);
-    assert_true(fabs(ratio_T - 1.0) < 3.0 * ratio_T_err + 1e-3);
-    assert_true(ratio_T_err < 0.05); /* the check has teeth */
-    assert_true(fit.points > 5);
-    double fit_ratio_err = fit.P_over_T_err_m3 / PoT;
-    assert_true(fit_ratio_err < 0.5);
-    assert_true(fabs(fit_ratio - 1.0) < 3.0 * fit_ratio_err);
-    if (long_run()) assert_true(fabs(fit_ratio - 1.0) < EQ_FIT_TOL);
+    const int windows = long_run() ? EQ_WINDOWS_LONG : EQ_WINDOWS_SHORT;
+    eq_stats rT = { 0 }, rAO = { 0 }, rBox = { 0 }, vfree = { 0 };
+    for (int k = 0; k < windows; k++) {
+        vl_obs_reset(t.w);
+        if (vl_world_step(t.w, (uint64_t)(EQ_WINDOW_S / dt)) != VL_OK)
+            fail_msg("%s", vl_world_status(t.w)->message);
+        vl_obs_temperature TL, Ts;
+        vl_obs_pressure P;
+        vl_obs_fit fit;
+        assert_int_equal(vl_obs_get_temperature(t.w, 0, &TL), VL_OK);
+        assert_int_equal(vl_obs_get_temperature(t.w, 1, &Ts), VL_OK);
+        assert_int_equal(vl_obs_get_pressure(t.w, &P), VL_OK);
+        assert_int_equal(vl_obs_get_depletion(t.w, &fit), VL_OK);
+        assert_true(fit.points > 5);
+        double Vf = free_volume(t.w);
+        double PoT_box = P.P_small_Pa.mean / Ts.T_J.mean; /* [1/m^3] */
+        eq_add(&rT, Ts.T_J.mean / TL.T_J.mean);
+        eq_add(&rBox, fit.P_over_T_m3 / PoT_box);
+        eq_add(&rAO, fit.P_over_T_m3 / (PoT_box * V / Vf));
+        eq_add(&vfree, Vf / V);
+    }
+    printf("  N_L %lld, N_s %lld, %d windows of %.2f s: T_s/T_L = %.4f +- %.4f\n",
+           (long long)vl_scene_count(&s, 0), (long long)vl_scene_count(&s, 1), windows,
+           EQ_WINDOW_S, eq_mean(&rT), eq_err(&rT));
+    printf("  fitted P/T over P_small/T (box virial, the paper's T_s/T_dep) = %.3f +- %.3f;\n"
+           "  over P_small V/V_free / T (V_free/V = %.3f) = %.3f +- %.3f\n", eq_mean(&rBox),
+           eq_err(&rBox), eq_mean(&vfree), eq_mean(&rAO), eq_err(&rAO));
+    assert_true(fabs(eq_mean(&rT) - 1.0) < 3.0 * eq_err(&rT) + 1e-3);
+    assert_true(eq_err(&rT) < 0.05); /* the check has teeth */
+    /* depletion: attraction of the AO size; the short run's honest error is
+     * ~0.35, so there this checks sign and scale */
+    assert_true(eq_mean(&rAO) > 0.0);
+    assert_true(fabs(eq_mean(&rAO) - 1.0) < 3.0 * eq_err(&rAO));
+    if (long_run()) {
+        assert_true(eq_err(&rAO) < EQ_FIT_ERR_LONG);
+        assert_true(fabs(eq_mean(&rAO) - 1.0) < EQ_FIT_TOL);
+    } else {
+        assert_true(eq_err(&rAO) < 1.0);
+    }
     vt_world_free(&t);
 }
 
@@ -150,7 +221,7 @@ static void test_tracer_terminal_velocity_is_proportional_to_force(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_equilibrium_mixture_equipartition_and_depletion_fit),
+        cmocka_unit_test(test_equilibrium_mixture_has_equipartition_and_AO_depletion),
         cmocka_unit_test(test_tracer_terminal_velocity_is_proportional_to_force),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
