@@ -22,20 +22,27 @@
  *    (V_free ~ 0.65 V here) is that pressure. For an ideal gas it is exactly
  *    N_s T / V_free;
  *  - the statistics: 25 large spheres keep their velocities for ~1 s (m_L /
- *    k_drag), so blocks of 50 ms understate the error ~5x: fits of 1.15 s
+ *    k_drag), so blocks of 50 ms understate the error 4-5x: fits of 1.15 s
  *    windows scatter by ~1.1 in P/T over P_small/T (0.7 against P_small V /
- *    V_free), while each reported ~0.3; runs of 11.5 s with 8 seeds gave
- *    0.40 to 1.91 (that of `make validate` 0.752 +- 0.109 was one of them).
+ *    V_free), while each reported ~0.3; runs of 11.5 s with 10 seeds gave
+ *    0.40 to 1.91, mean 1.13 +- 0.17 (0.73 +- 0.11 against P_small V /
+ *    V_free); the old `make validate` value, 0.752 +- 0.109, was one of them.
+ *    In the 4x larger box (99 large spheres) the scatter halves and 11.5 s
+ *    runs gave 1.53 and 1.81 +- 0.19 over P_small/T (0.99 and 1.17 against
+ *    P_small V / V_free): 25 large spheres may be too few (G's level at
+ *    large r in a small canonical box).
  * So the error here is the scatter of independent windows, each longer than
- * that memory; `make test` runs 4 (a check of sign and scale, honest error
- * ~0.35), VL_VALIDATE=1 (make validate) runs 112, enough that the 20 % is a
+ * that memory; `make test` runs 4 in the small box (a check of sign and
+ * scale, honest error ~0.35), VL_VALIDATE=1 (make validate) 32 in the large
+ * box, the same cost as 128 in the small one, enough that the 20 % is a
  * 3-sigma test.
  * A tracer test: a constant force F and 2F on tagged large spheres in the
  * same bath give terminal velocities in the ratio 2 (linear response). */
 #include "helpers.h"
 #include "internal.h"
 
-#define EQ_BOX_M 0.12            /* box side [m] */
+#define EQ_BOX_M 0.12            /* box side [m]: 25 large spheres */
+#define EQ_BOX_LONG_M 0.24       /* make validate's depletion check: 99 large spheres */
 #define EQ_RHO_L 0.05            /* large volume fraction */
 #define EQ_RHO_S 0.04            /* small volume fraction: dilute, AO should hold */
 #define EQ_CONTACT_TIME_S 1e-4   /* [s] */
@@ -46,7 +53,7 @@
 #define EQ_VALIDATE_FACTOR 5.0   /* make validate: this many times longer */
 #define EQ_WINDOW_S 1.15         /* one independent depletion fit [s] */
 #define EQ_WINDOWS_SHORT 4       /* make test */
-#define EQ_WINDOWS_LONG 112      /* make validate: error ~0.07 of the ratio */
+#define EQ_WINDOWS_LONG 32       /* make validate, in the larger box: error ~0.07 */
 #define EQ_FIT_TOL 0.20          /* |fitted P/T / (P/T)_AO - 1| allowed (validate) */
 #define EQ_FIT_ERR_LONG 0.067    /* honest error the validate run must reach: 20 % = 3 sigma */
 
@@ -128,6 +135,7 @@ static void test_equilibrium_mixture_has_equipartition_and_AO_depletion(void **s
 {
     (void)state;
     vl_scene s = bath_scene();
+    if (long_run()) s.lx_m = s.ly_m = EQ_BOX_LONG_M;
     s.measure.gr = VL_GR_LL;
     s.measure.gr_bin_m = 0.2e-3;
     s.measure.gr_rmax_m = 16e-3;
@@ -140,7 +148,7 @@ static void test_equilibrium_mixture_has_equipartition_and_AO_depletion(void **s
     if (vl_world_step(t.w, (uint64_t)(EQ_WARMUP_S / dt)) != VL_OK)
         fail_msg("%s", vl_world_status(t.w)->message);
     const int windows = long_run() ? EQ_WINDOWS_LONG : EQ_WINDOWS_SHORT;
-    eq_stats rT = { 0 }, rAO = { 0 }, rBox = { 0 }, vfree = { 0 };
+    eq_stats rT = { 0 }, rAO = { 0 }, rBox = { 0 }, vfree = { 0 }, chi2 = { 0 };
     for (int k = 0; k < windows; k++) {
         vl_obs_reset(t.w);
         if (vl_world_step(t.w, (uint64_t)(EQ_WINDOW_S / dt)) != VL_OK)
@@ -159,13 +167,15 @@ static void test_equilibrium_mixture_has_equipartition_and_AO_depletion(void **s
         eq_add(&rBox, fit.P_over_T_m3 / PoT_box);
         eq_add(&rAO, fit.P_over_T_m3 / (PoT_box * V / Vf));
         eq_add(&vfree, Vf / V);
+        eq_add(&chi2, fit.chi2_dof);
     }
     printf("  N_L %lld, N_s %lld, %d windows of %.2f s: T_s/T_L = %.4f +- %.4f\n",
            (long long)vl_scene_count(&s, 0), (long long)vl_scene_count(&s, 1), windows,
            EQ_WINDOW_S, eq_mean(&rT), eq_err(&rT));
     printf("  fitted P/T over P_small/T (box virial, the paper's T_s/T_dep) = %.3f +- %.3f;\n"
-           "  over P_small V/V_free / T (V_free/V = %.3f) = %.3f +- %.3f\n", eq_mean(&rBox),
-           eq_err(&rBox), eq_mean(&vfree), eq_mean(&rAO), eq_err(&rAO));
+           "  over P_small V/V_free / T (V_free/V = %.3f) = %.3f +- %.3f; mean chi2/dof %.2f\n",
+           eq_mean(&rBox), eq_err(&rBox), eq_mean(&vfree), eq_mean(&rAO), eq_err(&rAO),
+           eq_mean(&chi2));
     assert_true(fabs(eq_mean(&rT) - 1.0) < 3.0 * eq_err(&rT) + 1e-3);
     assert_true(eq_err(&rT) < 0.05); /* the check has teeth */
     /* depletion: attraction of the AO size; the short run's honest error is
