@@ -495,7 +495,7 @@ double *vl__obs_body(vl_world *w)
  * class's step work is dt F_n . v_n; v_n is formed here, before the closing
  * kick, exactly as that kick forms it. Pair forces per sphere are the total
  * minus the stored body part: summed over spheres, F_i . v_i is the contact
- * power F . (v_j - v_i) of every pair (tangential and rolling included).
+ * power F . (v_j - v_i) of every pair (tangential forces and torques included).
  * Gravity is not summed: its work is minus the change of the potential,
  * up to g dt^2/4 times the change of the total vertical force. */
 void vl__obs_power(vl_world *w)
