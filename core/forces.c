@@ -372,12 +372,15 @@ ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int F
     const vsrc vd = damping_velocities(a, FRIC, PRED);
     uint64_t contacts = 0;
     for (size_t i = b; i < e; i++) {
+        const uint32_t qb = a->rev_first[i], qe = a->rev_first[i + 1];
+        const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
+        if (qb == qe && pb == pe) continue; /* no partners: body and plates only */
         const double ri = a->radius[i];
         /* pairs (k, i), k < i, in the order the serial rows reach them */
         double fx = a->fx[i], fy = a->fy[i], fz = a->fz[i];
         double tx = 0.0, ty = 0.0, tz = 0.0;
         if (FRIC != FRIC_NONE) { tx = a->tx[i]; ty = a->ty[i]; tz = a->tz[i]; }
-        for (uint32_t q = a->rev_first[i]; q < a->rev_first[i + 1]; q++) {
+        for (uint32_t q = qb; q < qe; q++) {
             const uint32_t p = a->rev_pair[q], k = a->rev_row[q];
             pair_out o;
             if (!pair_eval(w, k, (uint32_t)i, p, &vd, FRIC, PRED, EDGE, &o)) continue;
@@ -386,7 +389,7 @@ ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int F
         }
         /* own row, summed apart and added at the end, as in the serial loop */
         double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+        for (uint32_t p = pb; p < pe; p++) {
             const uint32_t j = a->pair_j[p];
             pair_out o;
             if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) continue;
@@ -394,7 +397,7 @@ ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int F
             if (FRIC != FRIC_NONE) { txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2]; }
             fxi -= o.f[0]; fyi -= o.f[1]; fzi -= o.f[2];
         }
-        if (a->pair_first[i] != a->pair_first[i + 1]) {
+        if (pb != pe) {
             fx += fxi; fy += fyi; fz += fzi;
             if (FRIC != FRIC_NONE) { tx += txi; ty += tyi; tz += tzi; }
         }
