@@ -428,7 +428,10 @@ static void draw_gr(const tui_app *a, const tui_obs *o, int y, int x, int h, int
 
 static void draw_temps(const tui_app *a, const tui_obs *o, int y, int x, int h, int w)
 {
-    (void)a;
+    const vl_measure *m = &vl_world_scene(a->w)->measure;
+    /* before the first sample (warmup) a measured quantity has no value yet */
+    const char *t_none = m->temperatures ? "no samples yet" : "not measured";
+    const char *p_none = m->pressure ? "no samples yet" : "not measured";
     char title[64];
     snprintf(title, sizeof title, "temperatures (k_B = 1)  %llu samples", (unsigned long long)o->samples);
     frame(y, x, h, w, title);
@@ -440,8 +443,8 @@ static void draw_temps(const tui_app *a, const tui_obs *o, int y, int x, int h, 
         fmt_pm(b, sizeof b, o->T_L, o->T_L_err);
         putf(r++, c, cw, R_LABEL, "T_L   %s J", b);
     } else {
-        put(r++, c, cw, R_LABEL, "T_s   not measured");
-        put(r++, c, cw, R_LABEL, "T_L   not measured");
+        putf(r++, c, cw, R_LABEL, "T_s   %s", t_none);
+        putf(r++, c, cw, R_LABEL, "T_L   %s", t_none);
     }
     if (o->have_P) {
         fmt_pm(b, sizeof b, o->P, o->P_err);
@@ -449,8 +452,8 @@ static void draw_temps(const tui_app *a, const tui_obs *o, int y, int x, int h, 
         fmt_pm(b, sizeof b, o->P_small, o->P_small_err);
         putf(r++, c, cw, R_LABEL, "P_s   %s Pa", b);
     } else {
-        put(r++, c, cw, R_LABEL, "P     not measured");
-        put(r++, c, cw, R_LABEL, "P_s   not measured");
+        putf(r++, c, cw, R_LABEL, "P     %s", p_none);
+        putf(r++, c, cw, R_LABEL, "P_s   %s", p_none);
     }
     if (o->have_fit) {
         fmt_pm(b, sizeof b, o->p_over_t, o->p_over_t_err);
@@ -480,7 +483,8 @@ static void draw_trace(const tui_app *a, const tui_obs *o, int y, int x, int h, 
     if (ih < 1 || iw < 8) return;
     if (!o->have_seg || a->trace_n < 1) {
         put(iy + ih / 2, ix + 1, iw - 2, R_LABEL,
-            o->have_seg ? "no samples yet" : "not measured ([measure] segregation = no)");
+            vl_world_scene(a->w)->measure.segregation ? "no samples yet"
+                                                      : "not measured ([measure] segregation = no)");
         return;
     }
     canvas *c = canvas_get(&g_trace, iw - 5, ih);
