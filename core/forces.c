@@ -17,11 +17,11 @@
  *
  * Two ways through the pairs give the same bits. Serial: the half list, each
  * pair once, its force added to j as it is found and to i at the end of i's
- * row. Threaded: every sphere gathers its own force, first from the pairs
- * (k, i), k < i, ascending (the reverse index), then from its own row; the
- * pair is evaluated with the same arithmetic in both, so the sums run in the
- * same order. The springs are then advanced in a separate pass by the rows'
- * owners, so no thread reads a spring another is writing. */
+ * row. Threaded: the rows' owners evaluate each pair once (with the same
+ * arithmetic), advance its spring and put a touching pair's force in a
+ * contact slot; after a barrier every sphere collects its force, first from
+ * the pairs (k, i), k < i, ascending (the reverse index), then from its own
+ * row, so the sums run in the serial order. */
 #include "internal.h"
 
 #include <math.h>
@@ -83,7 +83,8 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
     const double nz = plate == VL_PLATE_BOTTOM ? 1.0 : -1.0;
     const double r = a->radius[i];
     if (delta > l->delta_max)
-        vl__fail(w, VL_ERR_NUMERIC, i, -1, "plate overlap", delta, l->delta_max);
+        vl__fail_in(w, VL_PASS_PLATES, VL_ERR_NUMERIC, i, -1, "plate overlap", delta,
+                    l->delta_max);
     double vn = nz * (vd->vz[i] - zb_v); /* > 0: moving away from the plate */
     double edge = 1.0;
     if (EDGE) { /* the plate one step back, the sphere from its half-step velocity */
@@ -157,7 +158,9 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
         const double z = a->z[i], r = a->radius[i];
         const double db = r - (z - zb), dt_ = r - (zt - z);
         if (db > 0.0) {
-            if (!(z > zb)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z below the bottom plate", z, zb);
+            if (!(z > zb))
+                vl__fail_in(w, VL_PASS_PLATES, VL_ERR_ESCAPE, i, -1, "z below the bottom plate", z,
+                            zb);
             plate_contact(w, i, VL_PLATE_BOTTOM, db, vzb, zb_prev, &vd, FRIC, EDGE, acc, sums);
         } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 1u)) {
             double *xi = &a->plate_xi[6 * i];
@@ -165,7 +168,9 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
             a->plate_touch[i] &= (uint8_t)~1u;
         }
         if (dt_ > 0.0) {
-            if (!(z < zt)) vl__fail(w, VL_ERR_ESCAPE, i, -1, "z above the top plate", z, zt);
+            if (!(z < zt))
+                vl__fail_in(w, VL_PASS_PLATES, VL_ERR_ESCAPE, i, -1, "z above the top plate", z,
+                            zt);
             plate_contact(w, i, VL_PLATE_TOP, dt_, vzb, zb_prev, &vd, FRIC, EDGE, acc, sums);
         } else if (FRIC == FRIC_HISTORY && (a->plate_touch[i] & 2u)) {
             double *xi = &a->plate_xi[6 * i + 3];
@@ -299,7 +304,8 @@ ALWAYS_INLINE void pair_health(vl_world *w, size_t i, uint32_t j, const pair_out
     const vl_arrays *a = &w->a;
     (*contacts)++;
     if (o->delta > o->law->delta_max)
-        vl__fail(w, VL_ERR_NUMERIC, i, j, "overlap", o->delta, o->law->delta_max);
+        vl__fail_in(w, VL_PASS_PAIRS, VL_ERR_NUMERIC, i, j, "overlap", o->delta,
+                    o->law->delta_max);
     const double ri = a->radius[i], rj = a->radius[j];
     const double ratio = o->delta / (ri < rj ? ri : rj);
     if (ratio > *worst) *worst = ratio;
@@ -363,39 +369,79 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
     w->counters.max_overlap_ratio = worst;
 }
 
-/* Threaded, spheres [b, e): each gathers its own force in the serial order.
- * Returns the contacts of these rows; raises *worst to their largest ratio. */
-ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int FRIC,
-                                    const bool PRED, const bool EDGE, double *worst)
+/* Threaded, rows [b, e): each pair once, by its row's owner (who alone
+ * touches its spring); a touching pair's force goes into a contact slot. */
+ALWAYS_INLINE uint64_t pairs_rows(vl_world *w, size_t b, size_t e, const int FRIC,
+                                  const bool PRED, const bool EDGE, double *worst)
 {
     vl_arrays *a = &w->a;
     const vsrc vd = damping_velocities(a, FRIC, PRED);
     uint64_t contacts = 0;
+    for (size_t i = b; i < e; i++)
+        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
+            const uint32_t j = a->pair_j[p];
+            pair_out o;
+            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) {
+                a->contact_slot[p] = UINT32_MAX;
+                if (FRIC == FRIC_HISTORY && a->pair_touch[p]) {
+                    double *xi = &a->pair_xi[3 * (size_t)p];
+                    xi[0] = xi[1] = xi[2] = 0.0;
+                    a->pair_touch[p] = 0;
+                }
+                continue;
+            }
+            pair_health(w, i, j, &o, &contacts, worst);
+            if (FRIC == FRIC_HISTORY) {
+                double *xi = &a->pair_xi[3 * (size_t)p];
+                xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
+                a->pair_touch[p] = 1;
+            }
+            uint32_t slot;
+#pragma omp atomic capture
+            slot = w->n_contact_slots++;
+            if (slot >= w->contact_cap) {
+                vl__fail_in(w, VL_PASS_PAIRS, VL_ERR_OVERFLOW, i, j,
+                            "contact table (raise numerics.pair_capacity)", (double)slot,
+                            (double)w->contact_cap);
+                a->contact_slot[p] = UINT32_MAX;
+                continue;
+            }
+            double *c = &a->contact_f[6 * (size_t)slot];
+            c[0] = o.f[0]; c[1] = o.f[1]; c[2] = o.f[2];
+            if (FRIC != FRIC_NONE) { c[3] = o.c[0]; c[4] = o.c[1]; c[5] = o.c[2]; }
+            a->contact_slot[p] = slot;
+        }
+    return contacts;
+}
+
+/* Threaded, spheres [b, e): the force of sphere i in the serial order: its
+ * body and plate forces, then the pairs (k, i), k < i, ascending (the reverse
+ * index), then its own row, summed apart and added at the end. */
+ALWAYS_INLINE void pairs_collect(vl_world *w, size_t b, size_t e, const int FRIC)
+{
+    vl_arrays *a = &w->a;
     for (size_t i = b; i < e; i++) {
         const uint32_t qb = a->rev_first[i], qe = a->rev_first[i + 1];
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         if (qb == qe && pb == pe) continue; /* no partners: body and plates only */
         const double ri = a->radius[i];
-        /* pairs (k, i), k < i, in the order the serial rows reach them */
         double fx = a->fx[i], fy = a->fy[i], fz = a->fz[i];
         double tx = 0.0, ty = 0.0, tz = 0.0;
         if (FRIC != FRIC_NONE) { tx = a->tx[i]; ty = a->ty[i]; tz = a->tz[i]; }
         for (uint32_t q = qb; q < qe; q++) {
-            const uint32_t p = a->rev_pair[q], k = a->rev_row[q];
-            pair_out o;
-            if (!pair_eval(w, k, (uint32_t)i, p, &vd, FRIC, PRED, EDGE, &o)) continue;
-            if (FRIC != FRIC_NONE) { tx -= ri * o.c[0]; ty -= ri * o.c[1]; tz -= ri * o.c[2]; }
-            fx += o.f[0]; fy += o.f[1]; fz += o.f[2];
+            const uint32_t slot = a->contact_slot[a->rev_pair[q]];
+            if (slot == UINT32_MAX) continue;
+            const double *c = &a->contact_f[6 * (size_t)slot];
+            if (FRIC != FRIC_NONE) { tx -= ri * c[3]; ty -= ri * c[4]; tz -= ri * c[5]; }
+            fx += c[0]; fy += c[1]; fz += c[2];
         }
-        /* own row, summed apart and added at the end, as in the serial loop */
         double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
         for (uint32_t p = pb; p < pe; p++) {
-            const uint32_t j = a->pair_j[p];
-            pair_out o;
-            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) continue;
-            pair_health(w, i, j, &o, &contacts, worst);
-            if (FRIC != FRIC_NONE) { txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2]; }
-            fxi -= o.f[0]; fyi -= o.f[1]; fzi -= o.f[2];
+            const uint32_t slot = a->contact_slot[p];
+            if (slot == UINT32_MAX) continue;
+            const double *c = &a->contact_f[6 * (size_t)slot];
+            if (FRIC != FRIC_NONE) { txi -= ri * c[3]; tyi -= ri * c[4]; tzi -= ri * c[5]; }
+            fxi -= c[0]; fyi -= c[1]; fzi -= c[2];
         }
         if (pb != pe) {
             fx += fxi; fy += fyi; fz += fzi;
@@ -404,29 +450,6 @@ ALWAYS_INLINE uint64_t pairs_gather(vl_world *w, size_t b, size_t e, const int F
         a->fx[i] = fx; a->fy[i] = fy; a->fz[i] = fz;
         if (FRIC != FRIC_NONE) { a->tx[i] = tx; a->ty[i] = ty; a->tz[i] = tz; }
     }
-    return contacts;
-}
-
-/* Threaded, rows [b, e): advance the springs (after every sphere gathered). */
-ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool PRED,
-                                   const bool EDGE)
-{
-    vl_arrays *a = &w->a;
-    const vsrc vd = damping_velocities(a, FRIC_HISTORY, PRED);
-    for (size_t i = b; i < e; i++)
-        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
-            double *xi = &a->pair_xi[3 * (size_t)p];
-            pair_out o;
-            if (!pair_eval(w, i, a->pair_j[p], p, &vd, FRIC_HISTORY, PRED, EDGE, &o)) {
-                if (a->pair_touch[p]) {
-                    xi[0] = xi[1] = xi[2] = 0.0;
-                    a->pair_touch[p] = 0;
-                }
-                continue;
-            }
-            xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
-            a->pair_touch[p] = 1;
-        }
 }
 
 /* ----------------------------------------------------------------- kernels */
@@ -450,22 +473,19 @@ ALWAYS_INLINE void springs_advance(vl_world *w, size_t b, size_t e, const bool P
         }                                                                              \
         return w->status.code;                                                         \
     }                                                                                  \
-    static void plates_##suffix(vl_world *w, size_t b, size_t e)                       \
+    static uint64_t rows_##suffix(vl_world *w, size_t b, size_t e, double *worst)      \
     {                                                                                  \
         body_plates(w, b, e, FRIC, PRED, EDGE, false);                                 \
+        return pairs_rows(w, b, e, FRIC, PRED, EDGE, worst);                           \
     }                                                                                  \
-    static uint64_t gather_##suffix(vl_world *w, size_t b, size_t e, double *worst)    \
+    static void collect_##suffix(vl_world *w, size_t b, size_t e)                      \
     {                                                                                  \
-        return pairs_gather(w, b, e, FRIC, PRED, EDGE, worst);                         \
+        pairs_collect(w, b, e, FRIC);                                                  \
     }
 #define KERNELS_OF(name, PRED, EDGE)                                                   \
     KERNELS(none_##name, FRIC_NONE, PRED, EDGE)                                        \
     KERNELS(coulomb_##name, FRIC_COULOMB, PRED, EDGE)                                  \
-    KERNELS(history_##name, FRIC_HISTORY, PRED, EDGE)                                  \
-    static void springs_##name(vl_world *w, size_t b, size_t e)                        \
-    {                                                                                  \
-        springs_advance(w, b, e, PRED, EDGE);                                          \
-    }
+    KERNELS(history_##name, FRIC_HISTORY, PRED, EDGE)
 KERNELS_OF(v, false, false)
 KERNELS_OF(p, true, false)
 KERNELS_OF(ve, false, true)
@@ -473,13 +493,12 @@ KERNELS_OF(pe, true, true)
 
 typedef struct kernel {
     vl_code (*serial)(vl_world *);
-    void (*plates)(vl_world *, size_t, size_t);
-    uint64_t (*gather)(vl_world *, size_t, size_t, double *);
-    void (*springs)(vl_world *, size_t, size_t); /* NULL: no history */
+    uint64_t (*rows)(vl_world *, size_t, size_t, double *);
+    void (*collect)(vl_world *, size_t, size_t);
 } kernel;
 
-#define K(s, sp) { serial_##s, plates_##s, gather_##s, sp }
-#define K3(x) { K(none_##x, NULL), K(coulomb_##x, NULL), K(history_##x, springs_##x) }
+#define K(s) { serial_##s, rows_##s, collect_##s }
+#define K3(x) { K(none_##x), K(coulomb_##x), K(history_##x) }
 /* [integrator][tangential model]; the integrator's bits: predict, edge */
 static const kernel kernels[4][3] = { K3(v), K3(p), K3(ve), K3(pe) };
 
@@ -496,15 +515,9 @@ static const kernel *kernel_of(vl_world *w)
 
 vl_code vl__forces(vl_world *w) { return kernel_of(w)->serial(w); }
 
-void vl__forces_plates(vl_world *w, size_t b, size_t e) { kernel_of(w)->plates(w, b, e); }
-
-uint64_t vl__forces_gather(vl_world *w, size_t b, size_t e, double *worst)
+uint64_t vl__forces_rows(vl_world *w, size_t b, size_t e, double *worst)
 {
-    return kernel_of(w)->gather(w, b, e, worst);
+    return kernel_of(w)->rows(w, b, e, worst);
 }
 
-void vl__forces_springs(vl_world *w, size_t b, size_t e)
-{
-    const kernel *k = kernel_of(w);
-    if (k->springs) k->springs(w, b, e);
-}
+void vl__forces_collect(vl_world *w, size_t b, size_t e) { kernel_of(w)->collect(w, b, e); }

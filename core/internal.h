@@ -19,6 +19,7 @@
 #define VL_PAIRS_MEANFIELD_FACTOR 4.0 /* automatic pair capacity: x ideal-gas pairs ... */
 #define VL_PAIRS_PER_PARTICLE 8.0     /* ... + this many per sphere */
 #define VL_HISTORY_FRACTION 4         /* contacts carried over a rebuild <= pairs / this */
+#define VL_CONTACT_FRACTION 4         /* threaded step: contacts in one step <= pairs / this */
 enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* w->pass */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
@@ -63,7 +64,9 @@ typedef struct vl_arrays {
     /* reverse index: the pairs (k, i), k < i, of sphere i, ascending k */
     uint32_t *rev_first;    /* [n + 1] */
     uint32_t *rev_pair;     /* [pair_cap] entry p in row k */
-    uint32_t *rev_row;      /* [pair_cap] k */
+    /* threaded step: this step's touching pairs, found by the rows' owners */
+    uint32_t *contact_slot; /* [pair_cap] slot in contact_f, or UINT32_MAX */
+    double *contact_f;      /* [contact_cap x 6] force on j [N], n x F_t [N] */
     /* springs of the pairs in contact before a rebuild, by old slots, ascending */
     struct vl_old_contact *old;
     /* cells and reordering scratch */
@@ -98,6 +101,8 @@ struct vl_world {
     double cell_wx, cell_wy;    /* cell widths [m] */
     size_t pair_cap;
     size_t old_cap;             /* capacity of a.old */
+    size_t contact_cap;         /* capacity of a.contact_f, in contacts */
+    uint32_t n_contact_slots;   /* threaded step: contact slots taken this step */
     int kernel;                 /* index of the force kernel chosen at init */
 
     /* drive: phase = phase0 + omega (step - step0) dt keeps t = n dt exact
@@ -142,17 +147,21 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base);
 
 void vl__rebuild(vl_world *w);        /* neighbour.c: wrap, reorder, list, move history */
 vl_code vl__forces(vl_world *w);      /* forces.c: all forces at the current positions */
-/* The threaded step's passes over spheres [b, e) (forces.c): gravity, drag and
- * plates, then the gathered pair forces (all threads' plates done or not: a
- * sphere reads only its own); after a barrier, the springs. */
-void vl__forces_plates(vl_world *w, size_t b, size_t e);
-uint64_t vl__forces_gather(vl_world *w, size_t b, size_t e, double *worst_ratio);
-void vl__forces_springs(vl_world *w, size_t b, size_t e);
+/* The threaded step's passes (forces.c). Rows [b, e): gravity, drag and
+ * plates of those spheres, and every pair of their rows once (springs
+ * advanced, touching pairs' forces put in contact_f); returns the contacts
+ * and raises *worst_ratio. Then, after a barrier, spheres [b, e) collect
+ * their pair forces in the serial order. */
+uint64_t vl__forces_rows(vl_world *w, size_t b, size_t e, double *worst_ratio);
+void vl__forces_collect(vl_world *w, size_t b, size_t e);
 void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
 
 /* The health checks record the first failure. */
 void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
               double value, double limit);
+/* The same, for a given pass (threads must not share w->pass). */
+void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
+                 const char *quantity, double value, double limit);
 
 /* Observables (observe.c). */
 size_t vl__obs_size(const vl_scene *s);

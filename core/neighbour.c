@@ -191,7 +191,6 @@ void vl__rebuild(vl_world *w)
         for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
             uint32_t q = a->rev_first[a->pair_j[p]]++;
             a->rev_pair[q] = p;
-            a->rev_row[q] = (uint32_t)i;
         }
     for (size_t i = n; i > 0; i--) a->rev_first[i] = a->rev_first[i - 1];
     a->rev_first[0] = 0;

@@ -52,6 +52,9 @@ static size_t pair_capacity(const vl_scene *s, double skin)
     return (size_t)fmin(cap, hard) + 16;
 }
 
+/* The threaded step's table of this step's contacts (forces.c). */
+static size_t contact_capacity(size_t pair_cap) { return pair_cap / VL_CONTACT_FRACTION + 16; }
+
 /* Spring histories carried across a rebuild: only pairs in contact. */
 static size_t history_capacity(size_t pair_cap) { return pair_cap / VL_HISTORY_FRACTION + 16; }
 
@@ -103,7 +106,8 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.pair_first, n + 1, uint32_t); TAKE(a.pair_j, cap, uint32_t);
     TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
     TAKE(a.rev_first, n + 1, uint32_t); TAKE(a.rev_pair, cap, uint32_t);
-    TAKE(a.rev_row, cap, uint32_t);
+    TAKE(a.contact_slot, cap, uint32_t);
+    TAKE(a.contact_f, 6 * contact_capacity(cap), double);
     if (history) {
         TAKE(a.pair_xi, 3 * cap, double);
         TAKE(a.pair_touch, cap, uint8_t);
@@ -119,6 +123,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
         w->a = a;
         w->n = n;
         w->pair_cap = cap;
+        w->contact_cap = contact_capacity(cap);
         w->old_cap = history ? history_capacity(cap) : 0;
         w->ncx = ncx;
         w->ncy = ncy;
@@ -136,16 +141,16 @@ size_t vl_world_size(const vl_scene *s)
 
 /* Keeps the failure the serial loops meet first: an earlier pass, then a lower
  * slot, then a lower partner; threads may report in any order. */
-static void record_failure(vl_world *w, vl_code code, size_t slot, int64_t other_slot,
+static void record_failure(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
                            const char *quantity, double value, double limit)
 {
     int64_t s = (int64_t)slot;
     if (w->status.code != VL_OK &&
-        (w->fail_pass < w->pass ||
-         (w->fail_pass == w->pass &&
+        (w->fail_pass < pass ||
+         (w->fail_pass == pass &&
           (w->fail_slot < s || (w->fail_slot == s && w->fail_other <= other_slot)))))
         return;
-    w->fail_pass = w->pass;
+    w->fail_pass = pass;
     w->fail_slot = s;
     w->fail_other = other_slot;
     vl_status *st = &w->status;
@@ -171,8 +176,14 @@ static void record_failure(vl_world *w, vl_code code, size_t slot, int64_t other
 void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
               double value, double limit)
 {
+    vl__fail_in(w, w->pass, code, slot, other_slot, quantity, value, limit);
+}
+
+void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
+                 const char *quantity, double value, double limit)
+{
 #pragma omp critical(vl_fail)
-    record_failure(w, code, slot, other_slot, quantity, value, limit);
+    record_failure(w, pass, code, slot, other_slot, quantity, value, limit);
 }
 
 static vl_status status_of(vl_code code, const char *fmt, const char *arg)
@@ -644,13 +655,13 @@ static vl_code step_serial(vl_world *w, uint64_t nsteps)
 }
 
 /* The same step on several threads, with the same bits: every pass splits
- * the spheres into contiguous ranges; a sphere's force is gathered in the
- * serial order (forces.c); what is serial anyway (rebuild, sampling, steps
- * that accumulate contact sums) runs on one thread between barriers. */
+ * the spheres into contiguous ranges; the rows' owners evaluate each pair
+ * once, then every sphere collects its force in the serial order (forces.c);
+ * what is serial anyway (rebuild, sampling, steps that accumulate contact
+ * sums) runs on one thread between barriers. */
 static vl_code step_threads(vl_world *w, uint64_t nsteps)
 {
     const bool spin = w->a.tx != NULL;
-    const bool history = w->a.pair_xi != NULL;
     const int nt = w->scene.threads;
     int flags[VL_MAX_THREADS];
     uint64_t contacts[VL_MAX_THREADS];
@@ -676,6 +687,7 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
                     if ((f & 2) || w->need_rebuild) vl__rebuild(w);
                     w->accumulate = accumulate_due(w);
                     serial_forces = w->accumulate;
+                    w->n_contact_slots = 0;
                 }
             }
             if (stop) break;
@@ -684,13 +696,9 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
                 vl__forces(w);
             } else {
                 worst[t] = 0.0;
-                w->pass = VL_PASS_PLATES;
-                vl__forces_plates(w, b, e);
-                contacts[t] = vl__forces_gather(w, b, e, &worst[t]);
-                if (history) {
+                contacts[t] = vl__forces_rows(w, b, e, &worst[t]);
 #pragma omp barrier
-                    vl__forces_springs(w, b, e);
-                }
+                vl__forces_collect(w, b, e);
 #pragma omp barrier
             }
 #pragma omp single
