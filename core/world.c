@@ -462,6 +462,15 @@ vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *s
     for (size_t i = 0; i < w->n; i++)
         if (a->species[i] == 0 && a->id[i] < w->drag_id_base) w->drag_id_base = a->id[i];
     vl__obs_init(w);
+#ifdef _OPENMP
+    if (s->threads > 1) { /* the runtime's thread pool is made now, not in the first step
+                             (a region with a barrier: an empty one is optimised away) */
+#pragma omp parallel num_threads(s->threads)
+        {
+#pragma omp barrier
+        }
+    }
+#endif
     w->need_rebuild = true;
     vl__rebuild(w);
     vl_code c = vl__forces(w);
@@ -658,7 +667,8 @@ static vl_code step_serial(vl_world *w, uint64_t nsteps)
  * the spheres into contiguous ranges; the rows' owners evaluate each pair
  * once, then every sphere collects its force in the serial order (forces.c);
  * what is serial anyway (rebuild, sampling, steps that accumulate contact
- * sums) runs on one thread between barriers. */
+ * sums) runs on thread 0 between barriers (barriers, unlike `single`, take
+ * no work-share memory from the OpenMP runtime: the step allocates nothing). */
 static vl_code step_threads(vl_world *w, uint64_t nsteps)
 {
     const bool spin = w->a.tx != NULL;
@@ -674,8 +684,7 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
         for (uint64_t k = 0; k < nsteps; k++) {
             flags[t] = kick_drift_range(w, spin, pending, b, e);
 #pragma omp barrier
-#pragma omp single
-            {
+            if (t == 0) {
                 int f = 0;
                 for (int u = 0; u < tn; u++) f |= flags[u];
                 pending = false;
@@ -690,19 +699,18 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
                     w->n_contact_slots = 0;
                 }
             }
+#pragma omp barrier
             if (stop) break;
             if (serial_forces) {
-#pragma omp single
-                vl__forces(w);
+                if (t == 0) vl__forces(w);
             } else {
                 worst[t] = 0.0;
                 contacts[t] = vl__forces_rows(w, b, e, &worst[t]);
 #pragma omp barrier
                 vl__forces_collect(w, b, e);
-#pragma omp barrier
             }
-#pragma omp single
-            {
+#pragma omp barrier
+            if (t == 0) {
                 if (!serial_forces) {
                     uint64_t c = 0;
                     double m = w->counters.max_overlap_ratio;
@@ -723,6 +731,7 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
                     pending = true;
                 }
             }
+#pragma omp barrier
             if (stop) break;
         }
     }

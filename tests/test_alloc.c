@@ -107,12 +107,12 @@ static void test_counter_sees_a_deliberate_malloc_calloc_realloc_free(void **sta
     assert_true(f >= 2);
 }
 
-static void test_fig2_history_10000_steps_make_no_allocation(void **state)
+static void fig2_history_steps_make_no_allocation(int threads)
 {
-    (void)state;
     install_counter();
     vl_scene s = vt_scene_counts(116, 2595);
     s.lx_m = s.ly_m = 0.160;
+    s.threads = threads;
     s.tangential = VL_TANGENTIAL_HISTORY;
     s.initial_speed_m_s = VT_START_SPEED_M_S;
     assert_true(s.friction > 0.0 && s.friction_wall > 0.0);
@@ -132,9 +132,9 @@ static void test_fig2_history_10000_steps_make_no_allocation(void **state)
     count_off();
     long a = atomic_load(&n_alloc), f = atomic_load(&n_free);
     vl_counters k = vl_world_counters(t.w);
-    printf("  %llu steps of %zu spheres: %ld allocations, %ld frees; %llu rebuilds, %.1f sphere "
-           "contacts on average, hash %016llx\n",
-           (unsigned long long)steps, vl_world_particles(t.w).n, a, f,
+    printf("  %llu steps of %zu spheres on %d thread(s): %ld allocations, %ld frees; %llu rebuilds, "
+           "%.1f sphere contacts on average, hash %016llx\n",
+           (unsigned long long)steps, vl_world_particles(t.w).n, threads, a, f,
            (unsigned long long)k.rebuilds, (double)contact_steps * VT_CHUNK / steps,
            (unsigned long long)hash);
     assert_int_equal(c, VL_OK);
@@ -147,11 +147,25 @@ static void test_fig2_history_10000_steps_make_no_allocation(void **state)
     vt_world_free(&t);
 }
 
+static void test_fig2_history_10000_steps_make_no_allocation(void **state)
+{
+    (void)state;
+    fig2_history_steps_make_no_allocation(1);
+}
+
+/* The threaded step too: its thread pool is made at init, not in the step. */
+static void test_fig2_history_10000_steps_on_two_threads_make_no_allocation(void **state)
+{
+    (void)state;
+    fig2_history_steps_make_no_allocation(2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_counter_sees_a_deliberate_malloc_calloc_realloc_free),
         cmocka_unit_test(test_fig2_history_10000_steps_make_no_allocation),
+        cmocka_unit_test(test_fig2_history_10000_steps_on_two_threads_make_no_allocation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
