@@ -3,10 +3,11 @@
 # presets, rendered with gnuplot into docs/figures/*.png.
 #
 # Shortened: every run uses steps_per_contact = 20 (dt = t_c/20 = 2.5 us
-# instead of t_c/50; t_c = 50 us is kept) and a few tens of drive cycles
-# instead of the presets' 1,500-3,000 (the cycle counts are below; FIG_SCALE=2
-# doubles them). Two runs go at a time (the machine has two cores). The run
-# directories are docs/figures/runs/ (not committed).
+# instead of t_c/50; t_c = 50 us is kept) and 180-600 drive cycles instead
+# of the presets' 1,500-3,000 (the cycle counts are below; FIG_SCALE=2 doubles
+# them). Two runs go at a time (the machine has two cores). The run
+# directories are docs/figures/runs/ (not committed); FIG_REPLOT=1 only
+# redraws the PNGs from them.
 set -eu
 cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build}
@@ -21,14 +22,15 @@ t0=$(date +%s)
 cyc() { echo $(( $1 * SCALE )); }
 run() { # name preset length [args...]; length is "--cycles N" or "--steps N"
   name=$1; preset=$2; len=$3; shift 3
+  [ "${FIG_REPLOT:-0}" = 1 ] && [ -f "$R/$name/manifest.json" ] && return 0
   echo "figures: $name: $preset $len, seed 1 $*"
   "$H" "$preset" $COARSE $len --out "$R/$name" --force --quiet "$@" >"$R/$name.log" 2>&1 ||
     { echo "figures: $name failed:"; tail -n 5 "$R/$name.log"; exit 1; }
 }
 
-FIG2_CYCLES=${FIG2_CYCLES:-$(cyc 100)}
-GR_CYCLES=${GR_CYCLES:-$(cyc 40)}
-SWEEP_CYCLES=${SWEEP_CYCLES:-$(cyc 30)}
+FIG2_CYCLES=${FIG2_CYCLES:-$(cyc 600)}
+GR_CYCLES=${GR_CYCLES:-$(cyc 240)}
+SWEEP_CYCLES=${SWEEP_CYCLES:-$(cyc 180)}
 # warmup 0.3 s (9 cycles) of the shortened runs, instead of the presets' 5 s
 WARM="--set run.warmup=${FIG_WARMUP:-0.3}"
 
@@ -122,7 +124,9 @@ set terminal pngcairo size 900,600 font ",12"
 set output "$F/fig4c-temperatures.png"
 set title "Fig. 4c: temperatures against T_{dep} (rho_s = 0.036 ... 0.097, $SWEEP_CYCLES cycles each)"
 set xlabel "T_{dep} [J]"; set ylabel "T [J]"
-set key top left
+set format x "%.1te%T"; set format y "%.1te%T"
+set xrange [0:*]; set yrange [0:*]
+set key bottom right
 plot "$R/fig4c.tsv" u 2:4:3:5 w xyerrorbars pt 5 lc rgb "black" t "T_s", \
      "" u 2:6:3:7 w xyerrorbars pt 7 lc rgb "red" t "T_L", \
      "" u 2:8:3:9 w xyerrorbars pt 9 lc rgb "dark-green" t "T_{FD}", \
