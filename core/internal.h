@@ -27,6 +27,9 @@ enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* w
 double vl_sphere_volume(double r);
 double vl_scene_skin(const vl_scene *s);
 uint64_t vl_hash_bytes(uint64_t h, const void *p, size_t n);
+/* vsnprintf into a message buffer that may be NULL (scene.c). */
+void vl__set_msg(char *msg, size_t len, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
 
 /* Contact constants of a pair type, in the form the kernels use. */
 typedef struct vl_law {

@@ -155,14 +155,6 @@ typedef struct parse_ctx {
     int given_line[N_KEYS]; /* line of each key's assignment in this text, 0 if not given */
 } parse_ctx;
 
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
-{
-    if (!msg || !len) return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-}
 
 static const key_def *find_key(const char *section, const char *name, int *section_known)
 {
@@ -238,7 +230,7 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
     describe_range(k, range, sizeof range);
     unsigned char *field = (unsigned char *)s + k->offset;
     if (!*value) {
-        set_msg(why, why_len, "empty value (%s)", range);
+        vl__set_msg(why, why_len, "empty value (%s)", range);
         return 0;
     }
     switch (k->kind) {
@@ -246,11 +238,11 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
         double x;
         const char *err = parse_real(k, value, &x);
         if (err) {
-            set_msg(why, why_len, "%s (%s)", err, range);
+            vl__set_msg(why, why_len, "%s (%s)", err, range);
             return 0;
         }
         if ((k->lo_open ? x <= k->lo : x < k->lo) || x > k->hi) {
-            set_msg(why, why_len, "out of range (%s)", range);
+            vl__set_msg(why, why_len, "out of range (%s)", range);
             return 0;
         }
         memcpy(field, &x, sizeof x);
@@ -262,11 +254,11 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
         long long x = strtoll(value, &end, 10);
         while (isspace((unsigned char)*end)) end++;
         if (end == value || *end || errno == ERANGE) {
-            set_msg(why, why_len, "not an integer (%s)", range);
+            vl__set_msg(why, why_len, "not an integer (%s)", range);
             return 0;
         }
         if ((double)x < k->lo || (double)x > k->hi) {
-            set_msg(why, why_len, "out of range (%s)", range);
+            vl__set_msg(why, why_len, "out of range (%s)", range);
             return 0;
         }
         /* the int fields are int or int64_t: by offset */
@@ -283,13 +275,13 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
         char *end;
         errno = 0;
         if (value[0] == '-' || value[0] == '+') {
-            set_msg(why, why_len, "not an unsigned integer (%s)", range);
+            vl__set_msg(why, why_len, "not an unsigned integer (%s)", range);
             return 0;
         }
         unsigned long long x = strtoull(value, &end, 10);
         while (isspace((unsigned char)*end)) end++;
         if (end == value || *end || errno == ERANGE) {
-            set_msg(why, why_len, "not an unsigned integer (%s)", range);
+            vl__set_msg(why, why_len, "not an unsigned integer (%s)", range);
             return 0;
         }
         uint64_t y = x;
@@ -305,7 +297,7 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
                  !strcasecmp(value, "off") || !strcmp(value, "0"))
             y = 0;
         else {
-            set_msg(why, why_len, "not a yes/no value (%s)", range);
+            vl__set_msg(why, why_len, "not a yes/no value (%s)", range);
             return 0;
         }
         memcpy(field, &y, sizeof y);
@@ -316,7 +308,7 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
         for (int i = 0; k->enums[i]; i++)
             if (!strcasecmp(value, k->enums[i])) found = i;
         if (found < 0) {
-            set_msg(why, why_len, "unknown choice (%s)", range);
+            vl__set_msg(why, why_len, "unknown choice (%s)", range);
             return 0;
         }
         /* every enum field is a C enum of int size */
@@ -358,37 +350,37 @@ static int handler(void *user, const char *section, const char *name, const char
     const key_def *k = find_key(section, name, &known_section);
     c->err_line = c->line; /* cleared again on success */
     if (!section[0]) {
-        set_msg(c->msg, c->msg_len, "%s:%d: %s = %s: key outside a section (sections: box drive "
+        vl__set_msg(c->msg, c->msg_len, "%s:%d: %s = %s: key outside a section (sections: box drive "
                 "large small contact run numerics measure)", c->name, c->line, name, v);
         return 0;
     }
     if (!known_section) {
-        set_msg(c->msg, c->msg_len, "%s:%d: [%s]: unknown section (allowed: box drive large "
+        vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s]: unknown section (allowed: box drive large "
                 "small contact run numerics measure)", c->name, c->line, section);
         return 0;
     }
     if (!k) {
-        set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: unknown key (see --help for the keys)",
+        vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: unknown key (see --help for the keys)",
                 c->name, c->line, section, name, v);
         return 0;
     }
     size_t idx = (size_t)(k - keys);
     if (c->given_line[idx]) {
-        set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: given twice (first at line %d)",
+        vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: given twice (first at line %d)",
                 c->name, c->line, k->section, k->name, v, c->given_line[idx]);
         return 0;
     }
     if (k->pair != KP_NONE)
         for (size_t j = 0; j < N_KEYS; j++)
             if (j != idx && keys[j].pair == k->pair && c->given_line[j]) {
-                set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: conflicts with %s at line %d "
+                vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: conflicts with %s at line %d "
                         "(give one of %s | %s)", c->name, c->line, k->section, k->name, v,
                         keys[j].name, c->given_line[j], keys[j].name, k->name);
                 return 0;
             }
     char why[VL_MSG_LEN];
     if (!assign(c->scene, k, v, why, sizeof why)) {
-        set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: %s", c->name, c->line, k->section,
+        vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: %s", c->name, c->line, k->section,
                 k->name, v, why);
         return 0;
     }
@@ -416,7 +408,7 @@ static char *reader(char *str, int num, void *stream)
         while (used < left && t[used] && t[used] != '\n') used++;
         if (!c->err_line) {
             c->err_line = c->line;
-            set_msg(c->msg, c->msg_len, "%s:%d: line longer than %d characters", c->name,
+            vl__set_msg(c->msg, c->msg_len, "%s:%d: line longer than %d characters", c->name,
                     c->line, num - 2);
         }
     }
@@ -449,10 +441,10 @@ vl_code vl__preset_apply_n(vl_scene *s, const char *text, size_t len, int first_
         return VL_OK;
     }
     if (r < 0) {
-        set_msg(msg, msg_len, "%s: the parser could not allocate memory", c.name);
+        vl__set_msg(msg, msg_len, "%s: the parser could not allocate memory", c.name);
     } else if (c.err_line == 0 || (r > 0 && r + first_line - 1 < c.err_line)) {
         /* libinih's own error: a line that is neither [section] nor key = value */
-        set_msg(msg, msg_len, "%s:%d: syntax error: expected [section] or key = value", c.name,
+        vl__set_msg(msg, msg_len, "%s:%d: syntax error: expected [section] or key = value", c.name,
                 r + first_line - 1);
     }
     return VL_ERR_INPUT;
@@ -469,7 +461,7 @@ vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg
     if (msg && msg_len) msg[0] = '\0';
     char buf[INI_MAX_LINE + 1];
     if (!assignment || strlen(assignment) >= sizeof buf) {
-        set_msg(msg, msg_len, "--set: assignment missing or longer than %d characters",
+        vl__set_msg(msg, msg_len, "--set: assignment missing or longer than %d characters",
                 INI_MAX_LINE);
         return VL_ERR_INPUT;
     }
@@ -477,7 +469,7 @@ vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg
     char *eq = strchr(buf, '=');
     char *dot = strchr(buf, '.');
     if (!eq || !dot || dot > eq) {
-        set_msg(msg, msg_len, "--set %s: expected section.key=value", assignment);
+        vl__set_msg(msg, msg_len, "--set %s: expected section.key=value", assignment);
         return VL_ERR_INPUT;
     }
     *eq = '\0';
@@ -486,19 +478,19 @@ vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg
     int known_section;
     const key_def *k = find_key(section, name, &known_section);
     if (!known_section) {
-        set_msg(msg, msg_len, "--set %s: unknown section [%s] (allowed: box drive large small "
+        vl__set_msg(msg, msg_len, "--set %s: unknown section [%s] (allowed: box drive large small "
                 "contact run numerics measure)", assignment, section);
         return VL_ERR_INPUT;
     }
     if (!k) {
-        set_msg(msg, msg_len, "--set %s: unknown key %s in [%s] (see --help for the keys)",
+        vl__set_msg(msg, msg_len, "--set %s: unknown key %s in [%s] (see --help for the keys)",
                 assignment, name, section);
         return VL_ERR_INPUT;
     }
     char why[VL_MSG_LEN];
     vl_scene work = *s;
     if (!assign(&work, k, value, why, sizeof why)) {
-        set_msg(msg, msg_len, "--set %s.%s=%s: %s", k->section, k->name, value, why);
+        vl__set_msg(msg, msg_len, "--set %s.%s=%s: %s", k->section, k->name, value, why);
         return VL_ERR_INPUT;
     }
     *s = work;

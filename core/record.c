@@ -20,14 +20,6 @@ vl_code vl__preset_apply_n(vl_scene *s, const char *text, size_t len, int first_
 #define RECORD_LINE_MAX 256 /* longest event or header line [characters] */
 #define SCENE_TEXT_MAX 16384 /* bytes of INI text a header may carry */
 
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
-{
-    if (!msg || !len) return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-}
 
 static size_t bounded(int n) { return n < 0 ? 0 : (size_t)n; }
 
@@ -108,12 +100,12 @@ static vl_code header_field(vl_record_reader *r, const char *key, char *value, s
     char line[RECORD_LINE_MAX];
     int got = next_content(r, line, sizeof line);
     if (got == 0) {
-        set_msg(msg, msg_len, "%s:%d: the header ends before '%s'", r->name, r->line, key);
+        vl__set_msg(msg, msg_len, "%s:%d: the header ends before '%s'", r->name, r->line, key);
         return VL_ERR_INPUT;
     }
     size_t kl = strlen(key);
     if (got < 0 || strncmp(line, key, kl) || line[kl] != ' ') {
-        set_msg(msg, msg_len, "%s:%d: expected '%s VALUE'", r->name, r->line, key);
+        vl__set_msg(msg, msg_len, "%s:%d: expected '%s VALUE'", r->name, r->line, key);
         return VL_ERR_INPUT;
     }
     snprintf(value, cap, "%s", line + kl + 1);
@@ -130,46 +122,46 @@ vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, 
     char v[RECORD_LINE_MAX];
     uint64_t format, layout, seed, scene_hash, lines;
     if (header_field(r, RECORD_MAGIC, v, sizeof v, msg, msg_len) != VL_OK) {
-        set_msg(msg, msg_len, "%s:%d: not a vlayer recording (expected '%s %u')", r->name,
+        vl__set_msg(msg, msg_len, "%s:%d: not a vlayer recording (expected '%s %u')", r->name,
                 r->line, RECORD_MAGIC, VL_RECORD_FORMAT);
         return VL_ERR_INPUT;
     }
     if (!parse_u64(v, 10, &format) || format != VL_RECORD_FORMAT) {
-        set_msg(msg, msg_len, "%s:%d: recording format %s, this build reads format %u", r->name,
+        vl__set_msg(msg, msg_len, "%s:%d: recording format %s, this build reads format %u", r->name,
                 r->line, v, VL_RECORD_FORMAT);
         return VL_ERR_SNAPSHOT;
     }
     if (header_field(r, "version", v, sizeof v, msg, msg_len) != VL_OK) return VL_ERR_INPUT;
     if (strcmp(v, VL_VERSION)) {
-        set_msg(msg, msg_len, "%s:%d: recorded by version %s, this is version %s: the bits "
+        vl__set_msg(msg, msg_len, "%s:%d: recorded by version %s, this is version %s: the bits "
                 "would differ", r->name, r->line, v, VL_VERSION);
         return VL_ERR_SNAPSHOT;
     }
     if (header_field(r, "layout", v, sizeof v, msg, msg_len) != VL_OK) return VL_ERR_INPUT;
     if (!parse_u64(v, 10, &layout) || layout != VL_LAYOUT_VERSION) {
-        set_msg(msg, msg_len, "%s:%d: recorded with layout %s, this build has layout %u",
+        vl__set_msg(msg, msg_len, "%s:%d: recorded with layout %s, this build has layout %u",
                 r->name, r->line, v, VL_LAYOUT_VERSION);
         return VL_ERR_SNAPSHOT;
     }
     if (header_field(r, "seed", v, sizeof v, msg, msg_len) != VL_OK) return VL_ERR_INPUT;
     if (!parse_u64(v, 10, &seed)) {
-        set_msg(msg, msg_len, "%s:%d: seed '%s' is not an unsigned integer", r->name, r->line, v);
+        vl__set_msg(msg, msg_len, "%s:%d: seed '%s' is not an unsigned integer", r->name, r->line, v);
         return VL_ERR_INPUT;
     }
     if (header_field(r, "scene_hash", v, sizeof v, msg, msg_len) != VL_OK) return VL_ERR_INPUT;
     if (strlen(v) != 16 || !parse_u64(v, 16, &scene_hash)) {
-        set_msg(msg, msg_len, "%s:%d: scene_hash '%s' is not 16 hex digits", r->name, r->line, v);
+        vl__set_msg(msg, msg_len, "%s:%d: scene_hash '%s' is not 16 hex digits", r->name, r->line, v);
         return VL_ERR_INPUT;
     }
     if (header_field(r, "hash_every", v, sizeof v, msg, msg_len) != VL_OK) return VL_ERR_INPUT;
     if (!parse_u64(v, 10, &r->hash_every)) {
-        set_msg(msg, msg_len, "%s:%d: hash_every '%s' is not an unsigned integer", r->name,
+        vl__set_msg(msg, msg_len, "%s:%d: hash_every '%s' is not an unsigned integer", r->name,
                 r->line, v);
         return VL_ERR_INPUT;
     }
     if (header_field(r, "scene", v, sizeof v, msg, msg_len) != VL_OK) return VL_ERR_INPUT;
     if (!parse_u64(v, 10, &lines) || lines > SCENE_TEXT_MAX) {
-        set_msg(msg, msg_len, "%s:%d: scene '%s' is not a line count", r->name, r->line, v);
+        vl__set_msg(msg, msg_len, "%s:%d: scene '%s' is not a line count", r->name, r->line, v);
         return VL_ERR_INPUT;
     }
     /* the INI text: exactly `lines` lines */
@@ -178,7 +170,7 @@ vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, 
     for (uint64_t i = 0; i < lines; i++) {
         const char *t = r->text + r->pos;
         if (!*t) {
-            set_msg(msg, msg_len, "%s:%d: the scene text ends after %" PRIu64 " of %" PRIu64
+            vl__set_msg(msg, msg_len, "%s:%d: the scene text ends after %" PRIu64 " of %" PRIu64
                     " lines", r->name, r->line, i, lines);
             return VL_ERR_INPUT;
         }
@@ -191,17 +183,17 @@ vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, 
                                    msg_len);
     if (c != VL_OK) return c;
     if (s.seed != seed) {
-        set_msg(msg, msg_len, "%s: the header's seed %" PRIu64 " differs from the scene's "
+        vl__set_msg(msg, msg_len, "%s: the header's seed %" PRIu64 " differs from the scene's "
                 "run.seed %" PRIu64, r->name, seed, s.seed);
         return VL_ERR_INPUT;
     }
     char why[VL_MSG_LEN];
     if (vl_scene_check(&s, why, sizeof why) != VL_OK) {
-        set_msg(msg, msg_len, "%s: the recorded scene is invalid: %s", r->name, why);
+        vl__set_msg(msg, msg_len, "%s: the recorded scene is invalid: %s", r->name, why);
         return VL_ERR_INPUT;
     }
     if (vl_scene_hash(&s) != scene_hash) {
-        set_msg(msg, msg_len, "%s: the scene text hashes to %016" PRIx64 ", the header says %016"
+        vl__set_msg(msg, msg_len, "%s: the scene text hashes to %016" PRIx64 ", the header says %016"
                 PRIx64 " (edited or of another version)", r->name, vl_scene_hash(&s), scene_hash);
         return VL_ERR_INPUT;
     }
@@ -215,17 +207,17 @@ vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_
     memset(e, 0, sizeof *e);
     char line[RECORD_LINE_MAX];
     if (r->ended) {
-        set_msg(msg, msg_len, "%s:%d: read past the end line", r->name, r->line);
+        vl__set_msg(msg, msg_len, "%s:%d: read past the end line", r->name, r->line);
         return VL_ERR_INPUT;
     }
     int got = next_content(r, line, sizeof line);
     if (got == 0) {
-        set_msg(msg, msg_len, "%s:%d: the recording ends without an 'end STEP hash HEX' line "
+        vl__set_msg(msg, msg_len, "%s:%d: the recording ends without an 'end STEP hash HEX' line "
                 "(truncated?)", r->name, r->line);
         return VL_ERR_INPUT;
     }
     if (got < 0) {
-        set_msg(msg, msg_len, "%s:%d: line longer than %d characters", r->name, r->line,
+        vl__set_msg(msg, msg_len, "%s:%d: line longer than %d characters", r->name, r->line,
                 RECORD_LINE_MAX - 1);
         return VL_ERR_INPUT;
     }
@@ -238,7 +230,7 @@ vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_
     uint64_t step;
     if (nt < 3 || (strcmp(tok[0], "step") && strcmp(tok[0], "end")) ||
         !parse_u64(tok[1], 10, &step)) {
-        set_msg(msg, msg_len, "%s:%d: expected 'step N param NAME VALUE', 'step N hash HEX', "
+        vl__set_msg(msg, msg_len, "%s:%d: expected 'step N param NAME VALUE', 'step N hash HEX', "
                 "'step N reset', 'step N clear' or 'end N hash HEX'", r->name, r->line);
         return VL_ERR_INPUT;
     }
@@ -246,7 +238,7 @@ vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_
     int is_end = !strcmp(tok[0], "end");
     if (!strcmp(tok[2], "hash") && nt == 4) {
         if (strlen(tok[3]) != 16 || !parse_u64(tok[3], 16, &e->hash)) {
-            set_msg(msg, msg_len, "%s:%d: hash '%s' is not 16 hex digits", r->name, r->line,
+            vl__set_msg(msg, msg_len, "%s:%d: hash '%s' is not 16 hex digits", r->name, r->line,
                     tok[3]);
             return VL_ERR_INPUT;
         }
@@ -256,7 +248,7 @@ vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_
         for (p = 0; p < VL_PARAM_COUNT; p++)
             if (!strcmp(tok[3], vl_param_name((vl_param)p))) break;
         if (p == VL_PARAM_COUNT) {
-            set_msg(msg, msg_len, "%s:%d: unknown parameter '%s' (allowed: gamma frequency "
+            vl__set_msg(msg, msg_len, "%s:%d: unknown parameter '%s' (allowed: gamma frequency "
                     "friction friction_wall drag_force)", r->name, r->line, tok[3]);
             return VL_ERR_INPUT;
         }
@@ -264,7 +256,7 @@ vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_
         errno = 0;
         double v = strtod(tok[4], &end);
         if (end == tok[4] || *end || !isfinite(v)) {
-            set_msg(msg, msg_len, "%s:%d: parameter value '%s' is not a finite number", r->name,
+            vl__set_msg(msg, msg_len, "%s:%d: parameter value '%s' is not a finite number", r->name,
                     r->line, tok[4]);
             return VL_ERR_INPUT;
         }
@@ -276,12 +268,12 @@ vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_
     } else if (!is_end && !strcmp(tok[2], "clear") && nt == 3) {
         e->kind = VL_RECORD_CLEAR;
     } else {
-        set_msg(msg, msg_len, "%s:%d: unknown event '%s' or wrong number of fields", r->name,
+        vl__set_msg(msg, msg_len, "%s:%d: unknown event '%s' or wrong number of fields", r->name,
                 r->line, tok[2]);
         return VL_ERR_INPUT;
     }
     if (step < r->last_step) {
-        set_msg(msg, msg_len, "%s:%d: step %" PRIu64 " comes after step %" PRIu64
+        vl__set_msg(msg, msg_len, "%s:%d: step %" PRIu64 " comes after step %" PRIu64
                 " (steps never decrease except after a reset)", r->name, r->line, step,
                 r->last_step);
         return VL_ERR_INPUT;

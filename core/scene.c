@@ -85,16 +85,17 @@ const char *vl_code_name(vl_code code)
     return "unknown";
 }
 
-static vl_code fail(char *msg, size_t len, const char *fmt, ...)
+void vl__set_msg(char *msg, size_t len, const char *fmt, ...)
 {
-    if (msg && len) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(msg, len, fmt, ap);
-        va_end(ap);
-    }
-    return VL_ERR_INPUT;
+    if (!msg || !len) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, len, fmt, ap);
+    va_end(ap);
 }
+
+/* A scene check's failure: the message, and VL_ERR_INPUT. */
+#define fail(msg, len, ...) (vl__set_msg((msg), (len), __VA_ARGS__), VL_ERR_INPUT)
 
 /* A field must be finite and in [lo, hi] (open where flagged). */
 #define RANGE(field, value, lo, hi, lo_open, unit)                                          \
