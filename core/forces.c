@@ -410,6 +410,9 @@ ALWAYS_INLINE uint64_t pairs_rows(vl_world *w, size_t b, size_t e, const int FRI
             c[0] = o.f[0]; c[1] = o.f[1]; c[2] = o.f[2];
             if (FRIC != FRIC_NONE) { c[3] = o.c[0]; c[4] = o.c[1]; c[5] = o.c[2]; }
             a->contact_slot[p] = slot;
+            /* j may be another thread's: both write the same 1 */
+            __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
+            __atomic_store_n(&a->contact_mark[j], 1, __ATOMIC_RELAXED);
         }
     return contacts;
 }
@@ -421,9 +424,12 @@ ALWAYS_INLINE void pairs_collect(vl_world *w, size_t b, size_t e, const int FRIC
 {
     vl_arrays *a = &w->a;
     for (size_t i = b; i < e; i++) {
+        /* untouched: body and plate forces only (the serial loop adds zeros, which
+           cannot change a sum that is not -0) */
+        if (!a->contact_mark[i]) continue;
+        a->contact_mark[i] = 0;
         const uint32_t qb = a->rev_first[i], qe = a->rev_first[i + 1];
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
-        if (qb == qe && pb == pe) continue; /* no partners: body and plates only */
         const double ri = a->radius[i];
         double fx = a->fx[i], fy = a->fy[i], fz = a->fz[i];
         double tx = 0.0, ty = 0.0, tz = 0.0;

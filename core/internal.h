@@ -19,6 +19,7 @@
 #define VL_PAIRS_MEANFIELD_FACTOR 4.0 /* automatic pair capacity: x ideal-gas pairs ... */
 #define VL_PAIRS_PER_PARTICLE 8.0     /* ... + this many per sphere */
 #define VL_HISTORY_FRACTION 4         /* contacts carried over a rebuild <= pairs / this */
+#define VL_SPIN_BEFORE_YIELD 20000  /* threaded step: barrier spins before yielding the core */
 #define VL_CONTACT_FRACTION 4         /* threaded step: contacts in one step <= pairs / this */
 enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* w->pass */
 #define VL_PLATE_BOTTOM 0
@@ -70,6 +71,7 @@ typedef struct vl_arrays {
     /* threaded step: this step's touching pairs, found by the rows' owners */
     uint32_t *contact_slot; /* [pair_cap] slot in contact_f, or UINT32_MAX */
     double *contact_f;      /* [contact_cap x 6] force on j [N], n x F_t [N] */
+    uint8_t *contact_mark;  /* [n] 1: the sphere touches another this step */
     /* springs of the pairs in contact before a rebuild, by old slots, ascending */
     struct vl_old_contact *old;
     /* cells and reordering scratch */
