@@ -104,7 +104,8 @@ sanitize: deps
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" \
 	  CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
 	  LDFLAGS="-fsanitize=address,undefined" \
-	  $(BUILD)/san/libvlayer.a $(TEST_SRC:tests/%.c=$(BUILD)/san/tests/%)
+	  $(BUILD)/san/libvlayer.a $(TEST_SRC:tests/%.c=$(BUILD)/san/tests/%) \
+	  $(FRONTS:$(BUILD)/%=$(BUILD)/san/%)
 	$(Q)BUILD=$(BUILD)/san VL_SANITIZE=1 sh tests/run.sh
 
 bench: all $(BENCH_BIN)

@@ -661,35 +661,55 @@ static int run_main(run *r)
 
 /* ------------------------------------------------------------- replay */
 
+/* A preset and overrides given with --replay must describe the recorded scene. */
+static int replay_check_scene(run *r)
+{
+    char msg[HL_MSG_LEN];
+    vl_scene mine = vl_scene_default();
+    size_t plen;
+    char path[4096];
+    char *pt = r->a.preset ? read_preset(r->a.preset, path, sizeof path, &plen, msg) : NULL;
+    if (r->a.preset && !pt) return fail(HL_EXIT_INPUT, "preset: %s", msg);
+    int rc = 0;
+    if (pt && vl_preset_apply(&mine, pt, path, msg, sizeof msg) != VL_OK)
+        rc = fail(HL_EXIT_INPUT, "%s", msg);
+    free(pt);
+    if (rc) return rc;
+    if (!r->a.preset) mine = r->scene;
+    for (int i = 0; i < r->a.n_sets; i++)
+        if (vl_preset_set(&mine, r->a.sets[i], msg, sizeof msg) != VL_OK)
+            return fail(HL_EXIT_INPUT, "%s", msg);
+    if (r->a.have_seed) mine.seed = r->a.seed;
+    if (vl_scene_hash(&mine) != vl_scene_hash(&r->scene))
+        return fail(HL_EXIT_INPUT, "--replay %s: the recording is of another scene than the "
+                    "preset and overrides given (scene hash %016" PRIx64 " vs %016" PRIx64 ")",
+                    r->a.replay, vl_scene_hash(&r->scene), vl_scene_hash(&mine));
+    return 0;
+}
+
+static int replay_text(run *r, char *text);
+
 static int replay_main(run *r)
 {
     char msg[HL_MSG_LEN];
     size_t len;
     char *text = hl_read_file(r->a.replay, (size_t)1 << 30, 1, &len, msg, sizeof msg);
     if (!text) return fail(HL_EXIT_INPUT, "--replay: %s", msg);
+    int rc = replay_text(r, text);
+    free(text);
+    return rc;
+}
+
+static int replay_text(run *r, char *text)
+{
+    char msg[HL_MSG_LEN];
     vl_record_reader rd;
     vl_code c = vl_record_open(&rd, text, r->a.replay, &r->scene, msg, sizeof msg);
     if (c != VL_OK) return fail(HL_EXIT_INPUT, "--replay refused: %s", msg);
     snprintf(r->preset_path, sizeof r->preset_path, "%s", r->a.replay);
     if (r->a.preset || r->a.n_sets || r->a.have_seed) {
-        /* a preset given too must describe the recorded scene */
-        vl_scene mine = vl_scene_default();
-        size_t plen;
-        char path[4096];
-        char *pt = r->a.preset ? read_preset(r->a.preset, path, sizeof path, &plen, msg) : NULL;
-        if (r->a.preset && !pt) return fail(HL_EXIT_INPUT, "preset: %s", msg);
-        if (pt && vl_preset_apply(&mine, pt, path, msg, sizeof msg) != VL_OK)
-            return fail(HL_EXIT_INPUT, "%s", msg);
-        if (!pt) mine = r->scene;
-        for (int i = 0; i < r->a.n_sets; i++)
-            if (vl_preset_set(&mine, r->a.sets[i], msg, sizeof msg) != VL_OK)
-                return fail(HL_EXIT_INPUT, "%s", msg);
-        if (r->a.have_seed) mine.seed = r->a.seed;
-        if (vl_scene_hash(&mine) != vl_scene_hash(&r->scene))
-            return fail(HL_EXIT_INPUT, "--replay %s: the recording is of another scene than the "
-                        "preset and overrides given (scene hash %016" PRIx64 " vs %016" PRIx64 ")",
-                        r->a.replay, vl_scene_hash(&r->scene), vl_scene_hash(&mine));
-        free(pt);
+        int rc0 = replay_check_scene(r);
+        if (rc0) return rc0;
     }
     if (r->a.threads) r->scene.threads = r->a.threads;
     int rc = alloc_world(r);
@@ -741,7 +761,6 @@ static int replay_main(run *r)
            r->scene.threads, stepped, vl_world_particles(r->w).n);
     printf("replay matched %" PRIu64 " hashes up to step %" PRIu64 "\n", checked, vl_world_steps(r->w));
     printf("final_hash %016" PRIx64 "\n", vl_world_hash(r->w));
-    free(text);
     return 0;
 }
 
