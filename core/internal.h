@@ -10,6 +10,7 @@
 #define VL_MAX_PARTICLES 50000000LL
 #define VL_MAX_THREADS 64
 #define VL_MAX_GR_BINS 100000
+#define VL_CELL_STRIP 4            /* cells: storage order in strips this many cells tall */
 #define VL_MIN_CELLS 3             /* cells per side the periodic stencil needs */
 #define VL_AUTO_SKIN_OVER_RMIN 0.2 /* automatic neighbour skin, in units of r_min */
 #define VL_HASH_SEED 0xcbf29ce484222325ull

@@ -33,6 +33,19 @@ static inline uint32_t cell_index(const vl_world *w, double x, double y)
     return (uint32_t)cy * (uint32_t)w->ncx + (uint32_t)cx;
 }
 
+/* Storage order of the cells: strips VL_CELL_STRIP cells tall, each walked
+ * along x a column of cells at a time, so that most neighbouring cells are a
+ * few cells apart in memory (row-major order puts the row above a whole row
+ * of spheres away, out of cache in large boxes). */
+static inline uint32_t cell_rank(const vl_world *w, uint32_t c)
+{
+    const uint32_t ncx = (uint32_t)w->ncx, ncy = (uint32_t)w->ncy;
+    const uint32_t cx = c % ncx, cy = c / ncx;
+    const uint32_t strip = cy / VL_CELL_STRIP, base = strip * VL_CELL_STRIP;
+    const uint32_t tall = ncy - base < VL_CELL_STRIP ? ncy - base : VL_CELL_STRIP;
+    return base * ncx + cx * tall + (cy - base);
+}
+
 #define PERMUTE(arr, type, count_per)                                               \
     do {                                                                            \
         if (arr) {                                                                  \
@@ -53,12 +66,12 @@ static void sort_by_cell(vl_world *w)
     memset(start, 0, (ncell + 1) * sizeof(uint32_t));
     for (size_t i = 0; i < n; i++) {
         a->cell_of[i] = cell_index(w, a->x[i], a->y[i]);
-        start[a->cell_of[i] + 1]++;
+        start[cell_rank(w, a->cell_of[i]) + 1]++;
     }
     for (size_t c = 0; c < ncell; c++) start[c + 1] += start[c];
-    /* stable placement: start[c] runs as the fill pointer of cell c, then is
-     * shifted back so that start[c] .. start[c + 1] is cell c */
-    for (size_t i = 0; i < n; i++) order[start[a->cell_of[i]]++] = (uint32_t)i;
+    /* stable placement: start[k] runs as the fill pointer of the cell of rank k,
+     * then is shifted back so that start[k] .. start[k + 1] is that cell */
+    for (size_t i = 0; i < n; i++) order[start[cell_rank(w, a->cell_of[i])]++] = (uint32_t)i;
     for (size_t c = ncell; c > 0; c--) start[c] = start[c - 1];
     start[0] = 0;
     for (size_t i = 0; i < n; i++) a->slot_of_old[order[i]] = (uint32_t)i;
@@ -131,7 +144,7 @@ void vl__rebuild(vl_world *w)
             int qy = (cy + dy + ncy) % ncy;
             for (int dx = -1; dx <= 1 && !full; dx++) {
                 int qx = (cx + dx + ncx) % ncx;
-                uint32_t c = (uint32_t)qy * (uint32_t)ncx + (uint32_t)qx;
+                uint32_t c = cell_rank(w, (uint32_t)qy * (uint32_t)ncx + (uint32_t)qx);
                 uint32_t jb = start[c] > i + 1 ? start[c] : (uint32_t)(i + 1);
                 for (uint32_t j = jb; j < start[c + 1]; j++) {
                     double ddx = a->x[j] - xi, ddy = a->y[j] - yi, ddz = a->z[j] - zi;
