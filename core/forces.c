@@ -466,15 +466,11 @@ ALWAYS_INLINE void pairs_collect(vl_world *w, size_t b, size_t e, const int FRIC
         if (w->accumulate) {                                                           \
             memset(w->virial, 0, sizeof w->virial);                                    \
             w->elastic_J = 0.0;                                                        \
-            w->pass = VL_PASS_PLATES;                                                  \
             body_plates(w, 0, w->n, FRIC, PRED, EDGE, true);                           \
-            w->pass = VL_PASS_PAIRS;                                                   \
             pairs_serial(w, FRIC, PRED, EDGE, true);                                   \
             if (w->scene.measure.energy) vl__obs_power(w);                             \
         } else {                                                                       \
-            w->pass = VL_PASS_PLATES;                                                  \
             body_plates(w, 0, w->n, FRIC, PRED, EDGE, false);                          \
-            w->pass = VL_PASS_PAIRS;                                                   \
             pairs_serial(w, FRIC, PRED, EDGE, false);                                  \
         }                                                                              \
         return w->status.code;                                                         \

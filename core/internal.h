@@ -22,7 +22,7 @@
 #define VL_HISTORY_FRACTION 4         /* contacts carried over a rebuild <= pairs / this */
 #define VL_SPIN_BEFORE_YIELD 20000  /* threaded step: barrier spins before yielding the core */
 #define VL_CONTACT_FRACTION 4         /* threaded step: contacts in one step <= pairs / this */
-enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* w->pass */
+enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* step passes, in order */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
 
@@ -108,6 +108,7 @@ struct vl_world {
     size_t pair_cap;
     size_t old_cap;             /* capacity of a.old */
     size_t contact_cap;         /* capacity of a.contact_f, in contacts */
+    size_t obs_bytes;           /* size of a.obs: 0 when nothing is measured */
     uint32_t n_contact_slots;   /* threaded step: contact slots taken this step */
     int kernel;                 /* index of the force kernel chosen at init */
 
@@ -130,9 +131,8 @@ struct vl_world {
     /* contact sums the kernels add when `accumulate` is set for the step
      * (a sample step of the pressure, or every step of the energy balance) */
     bool accumulate;
-    int pass;                   /* the step's pass now running: failures of an earlier
+    int fail_pass;              /* the reported failure's pass: failures of an earlier
                                    pass, then of a lower slot, are the ones reported */
-    int fail_pass;
     int64_t fail_slot, fail_other;
     double virial[VL_MAX_SPECIES][VL_MAX_SPECIES]; /* sum (x F_x + y F_y) per pair type [J] */
     double work_pairs_J;        /* running: int F . v_rel dt over sphere contacts [J] */
@@ -162,10 +162,8 @@ uint64_t vl__forces_rows(vl_world *w, size_t b, size_t e, double *worst_ratio);
 void vl__forces_collect(vl_world *w, size_t b, size_t e);
 void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
 
-/* The health checks record the first failure. */
-void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
-              double value, double limit);
-/* The same, for a given pass (threads must not share w->pass). */
+/* The health checks record the failure the serial loops meet first: an
+ * earlier pass of the step, then a lower slot, whichever thread reports. */
 void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
                  const char *quantity, double value, double limit);
 

@@ -109,7 +109,6 @@ void vl__rebuild(vl_world *w)
     vl_arrays *a = &w->a;
     const size_t n = w->n;
     const bool history = a->pair_xi != NULL;
-    w->pass = VL_PASS_REBUILD;
     size_t n_old = 0;
     if (history) { /* keep the springs in contact, in the old slot numbering;
                       rows and their partners ascend, so the list is sorted */
@@ -118,7 +117,7 @@ void vl__rebuild(vl_world *w)
                 if (!a->pair_touch[p]) continue;
                 const double *x = &a->pair_xi[3 * (size_t)p];
                 if (n_old == w->old_cap) {
-                    vl__fail(w, VL_ERR_OVERFLOW, i, a->pair_j[p], "contact history table",
+                    vl__fail_in(w, VL_PASS_REBUILD, VL_ERR_OVERFLOW, i, a->pair_j[p], "contact history table",
                              (double)n_old, (double)w->old_cap);
                     break;
                 }
@@ -158,7 +157,7 @@ void vl__rebuild(vl_world *w)
                     double rc = ri + a->radius[j] + skin;
                     if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
                     if (np == w->pair_cap) {
-                        vl__fail(w, VL_ERR_OVERFLOW, i, j,
+                        vl__fail_in(w, VL_PASS_REBUILD, VL_ERR_OVERFLOW, i, j,
                                  "pair table (raise numerics.pair_capacity)", (double)np,
                                  (double)w->pair_cap);
                         full = true;

@@ -127,6 +127,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
         w->n = n;
         w->pair_cap = cap;
         w->contact_cap = contact_capacity(cap);
+        w->obs_bytes = vl__obs_size(s);
         w->old_cap = history ? history_capacity(cap) : 0;
         w->ncx = ncx;
         w->ncy = ncy;
@@ -174,12 +175,6 @@ static void record_failure(vl_world *w, int pass, vl_code code, size_t slot, int
                  "%s at step %llu: particle %lld, %s = %.6g (limit %.6g)%s", vl_code_name(code),
                  (unsigned long long)st->step, (long long)st->particle, quantity, st->value,
                  limit, isfinite(value) ? "" : " (not finite)");
-}
-
-void vl__fail(vl_world *w, vl_code code, size_t slot, int64_t other_slot, const char *quantity,
-              double value, double limit)
-{
-    vl__fail_in(w, w->pass, code, slot, other_slot, quantity, value, limit);
 }
 
 void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
@@ -619,22 +614,21 @@ static void fail_too_fast(vl_world *w)
             a->vx[i] = a->vy[i] = a->vz[i] = 0.0;
         }
     }
-    w->pass = VL_PASS_DRIFT;
-    vl__fail(w, VL_ERR_NUMERIC, wi, -1, "speed", sqrt(worst), w->step_limit / dt);
+    vl__fail_in(w, VL_PASS_DRIFT, VL_ERR_NUMERIC, wi, -1, "speed", sqrt(worst), w->step_limit / dt);
 }
 
 /* Sample when the step count is a multiple of sample_every, after warmup. */
 static bool sample_due(const vl_world *w)
 {
-    if (w->a.obs == NULL || vl__obs_size(&w->scene) == 0) return false;
+    if (w->obs_bytes == 0) return false;
     if (w->step % (uint64_t)w->scene.measure.sample_every) return false;
     return (double)w->step * w->dt >= w->scene.warmup_s;
 }
 
 /* Contact sums: every step for the energy balance, sample steps for P. */
-static bool accumulate_due(const vl_world *w)
+static bool accumulate_due(const vl_world *w, bool sample)
 {
-    return w->scene.measure.energy || (w->scene.measure.pressure && sample_due(w));
+    return w->scene.measure.energy || (w->scene.measure.pressure && sample);
 }
 
 static vl_code step_serial(vl_world *w, uint64_t nsteps)
@@ -650,15 +644,16 @@ static vl_code step_serial(vl_world *w, uint64_t nsteps)
         }
         w->step++;
         if ((f & 2) || w->need_rebuild) vl__rebuild(w);
-        w->accumulate = accumulate_due(w);
+        const bool sample = sample_due(w);
+        w->accumulate = accumulate_due(w, sample);
         vl_code c = vl__forces(w);
         if (c != VL_OK) {
             kick(w, spin);
             return c;
         }
-        if (k + 1 == nsteps || sample_due(w)) {
+        if (k + 1 == nsteps || sample) {
             kick(w, spin);
-            if (sample_due(w)) vl__obs_sample(w);
+            if (sample) vl__obs_sample(w);
         } else {
             pending = true;
         }
@@ -708,7 +703,7 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
     int flags[VL_MAX_THREADS];
     uint64_t contacts[VL_MAX_THREADS];
     double worst[VL_MAX_THREADS];
-    bool pending = false, stop = false, serial_forces = false;
+    bool pending = false, stop = false, serial_forces = false, sample = false;
     spin_barrier bar;
 #pragma omp parallel num_threads(nt)
     {
@@ -730,7 +725,8 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
                 } else {
                     w->step++;
                     if ((f & 2) || w->need_rebuild) vl__rebuild(w);
-                    w->accumulate = accumulate_due(w);
+                    sample = sample_due(w);
+                    w->accumulate = accumulate_due(w, sample);
                     serial_forces = w->accumulate;
                     w->n_contact_slots = 0;
                 }
@@ -760,9 +756,9 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
                 if (w->status.code != VL_OK) {
                     kick(w, spin);
                     stop = true;
-                } else if (k + 1 == nsteps || sample_due(w)) {
+                } else if (k + 1 == nsteps || sample) {
                     kick(w, spin);
-                    if (sample_due(w)) vl__obs_sample(w);
+                    if (sample) vl__obs_sample(w);
                 } else {
                     pending = true;
                 }
