@@ -73,14 +73,15 @@ typedef struct vl_arrays {
     uint32_t *contact_slot; /* [pair_cap] slot in contact_f, or UINT32_MAX */
     double *contact_f;      /* [contact_cap x 6] force on j [N], n x F_t [N] */
     uint8_t *contact_mark;  /* [n] 1: the sphere touches another this step */
-    /* springs of the pairs in contact before a rebuild, by old slots, ascending */
+    /* springs of the pairs in contact before a rebuild, by old slots, ascending
+       (shares rev_pair and contact_slot: see vl__layout) */
     struct vl_old_contact *old;
     /* cells and reordering scratch */
     uint32_t *cell_start;   /* [ncells + 1] */
     uint32_t *cell_of;      /* [n] */
     uint32_t *order;        /* [n] new slot -> old slot */
     uint32_t *slot_of_old;  /* [n] old slot -> new slot */
-    double *scratch;        /* [n] doubles for permuting */
+    double *scratch;        /* [6 n] doubles for permuting: shares contact_f */
     /* observables' workspace (see observe.c) */
     unsigned char *obs;
 } vl_arrays;

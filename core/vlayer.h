@@ -30,7 +30,7 @@ extern "C" {
 
 #define VL_VERSION "0.1.0"
 /* Bumped whenever the world memory layout or the snapshot format changes. */
-#define VL_LAYOUT_VERSION 1u
+#define VL_LAYOUT_VERSION 2u
 
 #define VL_MAX_SPECIES 4   /* presets use two: 0 = large, 1 = small */
 #define VL_MSG_LEN 256

@@ -107,19 +107,33 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.image_x, n, int32_t); TAKE(a.image_y, n, int32_t);
     TAKE(a.pair_first, n + 1, uint32_t); TAKE(a.pair_j, cap, uint32_t);
     TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
-    TAKE(a.rev_first, n + 1, uint32_t); TAKE(a.rev_pair, cap, uint32_t);
-    TAKE(a.contact_slot, cap, uint32_t);
-    TAKE(a.contact_f, 6 * contact_capacity(cap), double);
+    TAKE(a.rev_first, n + 1, uint32_t);
+    /* Regions shared by arrays never live at once. The rebuild's carried
+     * springs (old) are taken before the new list is made and used up
+     * before the reverse index is written over them; the threaded step's
+     * contact slots are rewritten every step after the rebuild. The
+     * rebuild's permutation scratch uses the contact forces, which are
+     * likewise per step. */
+    size_t slots_bytes = 2 * cap * sizeof(uint32_t);
+    size_t old_bytes = history ? history_capacity(cap) * sizeof(vl_old_contact) : 0;
+    unsigned char *shared = NULL;
+    TAKE(shared, slots_bytes > old_bytes ? slots_bytes : old_bytes, unsigned char);
+    if (base) {
+        a.rev_pair = (uint32_t *)(void *)shared;
+        a.contact_slot = a.rev_pair + cap;
+        if (history) a.old = (vl_old_contact *)(void *)shared;
+    }
+    size_t cf = 6 * contact_capacity(cap);
+    TAKE(a.contact_f, cf > 6 * n ? cf : 6 * n, double);
+    a.scratch = a.contact_f;
     TAKE(a.contact_mark, n, uint8_t);
     if (history) {
         TAKE(a.pair_xi, 3 * cap, double);
         TAKE(a.pair_touch, cap, uint8_t);
         TAKE(a.plate_touch, n, uint8_t);
-        TAKE(a.old, history_capacity(cap), vl_old_contact);
     }
     TAKE(a.cell_start, ncell + 1, uint32_t); TAKE(a.cell_of, n, uint32_t);
     TAKE(a.order, n, uint32_t); TAKE(a.slot_of_old, n, uint32_t);
-    TAKE(a.scratch, 6 * n, double);
     TAKE(a.obs, vl__obs_size(s), unsigned char);
 #undef TAKE
     if (w) {
