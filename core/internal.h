@@ -10,6 +10,9 @@
 #define VL_MAX_PARTICLES 50000000LL
 #define VL_MAX_THREADS 64
 #define VL_MAX_GR_BINS 100000
+#define VL_MSD_SLOTS 16             /* MSD: positions kept per level (multiple-tau) */
+#define VL_MSD_FACTOR 4             /* MSD: sample spacing grows by this from level to level */
+#define VL_MSD_MAX_LEVELS 16        /* 31 x 4^15 samples: beyond measure.msd_points' range */
 #define VL_CELL_STRIP 4            /* cells: storage order in strips this many cells tall */
 #define VL_MIN_CELLS 3             /* cells per side the periodic stencil needs */
 #define VL_AUTO_SKIN_OVER_RMIN 0.2 /* automatic neighbour skin, in units of r_min */
@@ -81,7 +84,9 @@ typedef struct vl_arrays {
     uint32_t *cell_of;      /* [n] */
     uint32_t *order;        /* [n] new slot -> old slot */
     uint32_t *slot_of_old;  /* [n] old slot -> new slot */
-    double *scratch;        /* [6 n] doubles for permuting: shares contact_f */
+    double *scratch;        /* [6 n] doubles for permuting, a sample's gathered
+                               positions and the energy balance's body forces
+                               (observe.c): shares contact_f */
     /* observables' workspace (see observe.c) */
     unsigned char *obs;
 } vl_arrays;

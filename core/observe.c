@@ -29,8 +29,9 @@ typedef struct obs_head {
     uint64_t series_len;      /* rows kept */
     uint64_t series_stride;   /* samples between kept rows */
     uint64_t series_seen;     /* samples offered to the series */
-    uint64_t ring_count;      /* positions stored in the MSD ring */
-    uint64_t ring_head;       /* slot of the newest position */
+    uint64_t msd_samples;     /* samples offered to the MSD */
+    uint64_t level_count[VL_MSD_MAX_LEVELS]; /* positions stored per level */
+    uint64_t level_head[VL_MSD_MAX_LEVELS];  /* slot of the newest position per level */
     int energy_base;          /* 1 once the energy baseline is taken */
     double e0_mech_J;         /* kinetic + potential at the baseline [J] */
     double e0_elastic_J;      /* elastic at the baseline [J] */
@@ -57,12 +58,12 @@ typedef struct obs_layout {
     long q_gr, q_T, q_kurt, q_P, q_seg;
     size_t nq;
     size_t vbins;                 /* velocity histogram bins per species, 0 when off */
-    size_t lags;                  /* MSD lags, 0 when off */
+    size_t lags;                  /* MSD lags, 0 when off (see lag_samples) */
+    int levels;                   /* MSD levels of VL_MSD_SLOTS positions each */
     size_t series;                /* series capacity */
     bool gather;                  /* projected positions gathered per sample */
     /* byte offsets */
-    size_t o_cur, o_s1, o_s2, o_vhist, o_gx, o_gy, o_gstart, o_parent, o_ring, o_lag, o_series;
-    size_t o_body; /* energy: 6 doubles per slot, 0 when off */
+    size_t o_cur, o_s1, o_s2, o_vhist, o_gstart, o_parent, o_ring, o_lag, o_series;
 } obs_layout;
 
 enum { LAG_CNT = 0, LAG_SXX_U, LAG_CNT_T, LAG_SX_T, LAG_SXX_T, LAG_SYY_T, LAG_FIELDS };
@@ -73,6 +74,44 @@ static bool any_on(const vl_measure *m)
 {
     return m->gr != VL_GR_NONE || m->temperatures || m->vdist || m->pressure || m->depletion_fit ||
            m->msd || m->segregation || m->energy || m->drag_count > 0;
+}
+
+/* MSD lags, on levels (multiple-tau): level 0 holds the last VL_MSD_SLOTS
+ * samples and gives lags 1 .. S-1; level l >= 1 holds every F^l-th sample
+ * and gives lags k F^l for k = S/F .. S-1, which continue level l-1's without
+ * overlap. Lags run up to max_lag samples: logarithmically spaced, with a
+ * fixed number of positions per level instead of one per lag. */
+static size_t lag_level(size_t idx, size_t *k)
+{
+    const size_t first = VL_MSD_SLOTS - 1, per = VL_MSD_SLOTS - VL_MSD_SLOTS / VL_MSD_FACTOR;
+    if (idx < first) { *k = idx + 1; return 0; }
+    idx -= first;
+    *k = VL_MSD_SLOTS / VL_MSD_FACTOR + idx % per;
+    return 1 + idx / per;
+}
+
+static uint64_t level_spacing(size_t level)
+{
+    uint64_t s = 1;
+    for (size_t l = 0; l < level; l++) s *= VL_MSD_FACTOR;
+    return s;
+}
+
+/* Lag idx (0-based, ascending) in samples. */
+static uint64_t lag_samples(size_t idx)
+{
+    size_t k;
+    size_t l = lag_level(idx, &k);
+    return (uint64_t)k * level_spacing(l);
+}
+
+static void msd_lags(int max_lag, size_t *lags, int *levels)
+{
+    size_t n = 0;
+    while (lag_samples(n) <= (uint64_t)max_lag) n++;
+    size_t k;
+    *lags = n;
+    *levels = n ? (int)lag_level(n - 1, &k) + 1 : 0;
 }
 
 static void lay_out(const vl_scene *s, obs_layout *L)
@@ -110,25 +149,22 @@ static void lay_out(const vl_scene *s, obs_layout *L)
     if (m->segregation) { L->q_seg = (long)q; q += 2; }
     L->nq = q;
     L->gather = m->gr != VL_GR_NONE || m->segregation;
-    if (m->msd || m->drag_count > 0) L->lags = (size_t)m->msd_points;
+    if (m->msd || m->drag_count > 0) msd_lags(m->msd_points, &L->lags, &L->levels);
     L->series = (size_t)m->series_points;
     size_t off = up(sizeof(obs_head));
     L->o_cur = off; off = up(off + q * sizeof(double));
     L->o_s1 = off; off = up(off + q * sizeof(double));
     L->o_s2 = off; off = up(off + q * sizeof(double));
     L->o_vhist = off; off = up(off + (size_t)s->n_species * L->vbins * sizeof(double));
-    size_t ng = L->gather ? L->n : 0;
-    L->o_gx = off; off = up(off + ng * sizeof(double));
-    L->o_gy = off; off = up(off + ng * sizeof(double));
+    /* the projected positions a sample gathers live in the engine's scratch
+     * (free between steps): 2 n doubles of its 6 n */
     L->o_gstart = off; off = up(off + (VL_MAX_SPECIES + 1) * sizeof(size_t));
     L->o_parent = off; off = up(off + (m->segregation ? 2 * L->nl : 0) * sizeof(uint32_t));
-    /* ring of lags + 1 slots of (x, y) per large sphere: lags 1..msd_points */
-    size_t ring = L->lags ? (L->lags + 1) * L->nl * 2 : 0;
+    /* per level, VL_MSD_SLOTS positions (x, y) of every large sphere */
+    size_t ring = L->lags ? (size_t)L->levels * VL_MSD_SLOTS * L->nl * 2 : 0;
     L->o_ring = off; off = up(off + ring * sizeof(double));
     L->o_lag = off; off = up(off + L->lags * LAG_FIELDS * sizeof(double));
     L->o_series = off; off = up(off + L->series * VL_COL_COUNT * sizeof(double));
-    L->o_body = m->energy ? off : 0;
-    off = up(off + (m->energy ? 6 * L->n : 0) * sizeof(double));
     L->bytes = off;
 }
 
@@ -195,11 +231,12 @@ double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double
     return pairs * ring / (lx * ly);           /* expected count for an ideal gas */
 }
 
-/* Projected centres wrapped into the box, grouped by species (start[k]..start[k+1]). */
+/* Projected centres wrapped into the box, grouped by species (start[k]..start[k+1]),
+ * into the engine's scratch (gx: n doubles, gy: n more). */
 static void gather(vl_world *w, const obs_layout *L)
 {
     const vl_arrays *a = &w->a;
-    double *gx = PTR(w, L->o_gx, double), *gy = PTR(w, L->o_gy, double);
+    double *gx = w->a.scratch, *gy = w->a.scratch + L->n;
     size_t *start = PTR(w, L->o_gstart, size_t);
     size_t fill[VL_MAX_SPECIES + 1];
     memset(start, 0, (VL_MAX_SPECIES + 1) * sizeof(size_t));
@@ -221,7 +258,7 @@ static void gather(vl_world *w, const obs_layout *L)
 
 static void sample_gr(vl_world *w, const obs_layout *L, double *cur)
 {
-    const double *gx = PTR(w, L->o_gx, double), *gy = PTR(w, L->o_gy, double);
+    const double *gx = w->a.scratch, *gy = w->a.scratch + L->n;
     const size_t *start = PTR(w, L->o_gstart, size_t);
     const vl_measure *m = &w->scene.measure;
     for (int p = 0; p < L->gr_pairs; p++) {
@@ -252,7 +289,7 @@ static double seg_cutoff(const vl_world *w)
 static void sample_segregation(vl_world *w, const obs_layout *L, double *fraction,
                                double *neighbours)
 {
-    const double *gx = PTR(w, L->o_gx, double), *gy = PTR(w, L->o_gy, double);
+    const double *gx = w->a.scratch, *gy = w->a.scratch + L->n;
     const size_t *start = PTR(w, L->o_gstart, size_t);
     uint32_t *parent = PTR(w, L->o_parent, uint32_t);
     const size_t nl = start[1] - start[0];
@@ -287,37 +324,49 @@ static void sample_msd(vl_world *w, const obs_layout *L)
 {
     obs_head *H = head(w);
     const vl_arrays *a = &w->a;
-    const size_t nl = L->nl, slots = L->lags + 1;
+    const size_t nl = L->nl, level_doubles = VL_MSD_SLOTS * nl * 2;
     double *ring = PTR(w, L->o_ring, double);
     double *lag = PTR(w, L->o_lag, double);
-    size_t now = H->ring_count ? (size_t)((H->ring_head + 1) % slots) : 0;
-    double *cur = ring + now * nl * 2;
-    for (size_t i = 0; i < w->n; i++) {
-        if (a->species[i] != LARGE) continue;
-        size_t k = a->id[i] - w->drag_id_base; /* large spheres have consecutive ids */
-        cur[2 * k] = a->x[i] + (double)a->image_x[i] * w->lx;
-        cur[2 * k + 1] = a->y[i] + (double)a->image_y[i] * w->ly;
-    }
-    H->ring_head = now;
     const size_t tagged = (size_t)w->scene.measure.drag_count;
-    size_t have = H->ring_count < L->lags ? (size_t)H->ring_count : L->lags;
-    for (size_t l = 1; l <= have; l++) {
-        const double *old = ring + ((now + slots - l) % slots) * nl * 2;
-        double *f = lag + (l - 1) * LAG_FIELDS;
-        for (size_t k = 0; k < nl; k++) {
-            double dx = cur[2 * k] - old[2 * k], dy = cur[2 * k + 1] - old[2 * k + 1];
-            if (k < tagged) {
-                f[LAG_CNT_T] += 1.0;
-                f[LAG_SX_T] += dx;
-                f[LAG_SXX_T] += dx * dx;
-                f[LAG_SYY_T] += dy * dy;
-            } else {
-                f[LAG_CNT] += 1.0;
-                f[LAG_SXX_U] += dx * dx + dy * dy;
+    const uint64_t t = H->msd_samples++;
+    /* the lags of a level, [first, end) in lag indices */
+    size_t first = 0;
+    for (int lv = 0; lv < L->levels; lv++) {
+        const size_t end = lv == 0 ? VL_MSD_SLOTS - 1
+                                   : first + VL_MSD_SLOTS - VL_MSD_SLOTS / VL_MSD_FACTOR;
+        if (t % level_spacing((size_t)lv)) break; /* and so are the levels above */
+        double *base = ring + (size_t)lv * level_doubles;
+        const size_t now = H->level_count[lv] ? (size_t)((H->level_head[lv] + 1) % VL_MSD_SLOTS) : 0;
+        double *cur = base + now * nl * 2;
+        for (size_t i = 0; i < w->n; i++) {
+            if (a->species[i] != LARGE) continue;
+            size_t k = a->id[i] - w->drag_id_base; /* large spheres have consecutive ids */
+            cur[2 * k] = a->x[i] + (double)a->image_x[i] * w->lx;
+            cur[2 * k + 1] = a->y[i] + (double)a->image_y[i] * w->ly;
+        }
+        H->level_head[lv] = now;
+        if (H->level_count[lv] < VL_MSD_SLOTS) H->level_count[lv]++;
+        for (size_t q = first; q < end && q < L->lags; q++) {
+            size_t back;
+            lag_level(q, &back); /* the lag is `back` positions of this level */
+            if (back >= H->level_count[lv]) break;
+            const double *old = base + ((now + VL_MSD_SLOTS - back) % VL_MSD_SLOTS) * nl * 2;
+            double *f = lag + q * LAG_FIELDS;
+            for (size_t k = 0; k < nl; k++) {
+                double dx = cur[2 * k] - old[2 * k], dy = cur[2 * k + 1] - old[2 * k + 1];
+                if (k < tagged) {
+                    f[LAG_CNT_T] += 1.0;
+                    f[LAG_SX_T] += dx;
+                    f[LAG_SXX_T] += dx * dx;
+                    f[LAG_SYY_T] += dy * dy;
+                } else {
+                    f[LAG_CNT] += 1.0;
+                    f[LAG_SXX_U] += dx * dx + dy * dy;
+                }
             }
         }
+        first = end;
     }
-    if (H->ring_count < slots) H->ring_count++;
 }
 
 /* ---------------------------------------------------------------- series */
@@ -483,10 +532,11 @@ void vl__obs_sample(vl_world *w)
 
 double *vl__obs_body(vl_world *w)
 {
+    /* in the engine's scratch (6 n doubles): the steps that accumulate run
+     * the serial kernel, which leaves it free between body_plates and
+     * vl__obs_power */
     if (!w->scene.measure.energy || w->a.obs == NULL) return NULL;
-    obs_layout L;
-    lay_out(&w->scene, &L);
-    return L.o_body ? PTR(w, L.o_body, double) : NULL;
+    return w->a.scratch;
 }
 
 /* Velocity Verlet's exact bookkeeping: KE(N) - KE(0) is the trapezoid sum
@@ -743,8 +793,10 @@ size_t vl_obs_msd_len(const vl_world *w)
     obs_layout L;
     if (!layout_of(w, &L) || !L.lags) return 0;
     const obs_head *H = head(w);
-    size_t have = H->ring_count ? (size_t)H->ring_count - 1 : 0;
-    return have < L.lags ? have : L.lags;
+    if (H->msd_samples == 0) return 0;
+    size_t n = 0; /* lag tau has data from sample tau on */
+    while (n < L.lags && lag_samples(n) <= H->msd_samples - 1) n++;
+    return n;
 }
 
 vl_code vl_obs_get_msd(const vl_world *w, double *tau, double *msd, double *drift, size_t n)
@@ -760,7 +812,7 @@ vl_code vl_obs_get_msd(const vl_world *w, double *tau, double *msd, double *drif
         double ct = f[LAG_CNT_T], cu = f[LAG_CNT];
         double mx = ct > 0.0 ? f[LAG_SX_T] / ct : 0.0;
         double sq = f[LAG_SXX_U] + (ct > 0.0 ? f[LAG_SXX_T] - ct * mx * mx + f[LAG_SYY_T] : 0.0);
-        if (tau) tau[l] = dt_s * (double)(l + 1);
+        if (tau) tau[l] = dt_s * (double)lag_samples(l);
         if (msd) msd[l] = ct + cu > 0.0 ? 0.5 * sq / (ct + cu) : NAN;
         if (drift) drift[l] = mx;
     }
@@ -784,7 +836,7 @@ static vl_obs_value slope_of(const double *lag, size_t l0, size_t l1, double dt_
             if (ct <= 0.0) continue;
             y = f[LAG_SX_T] / ct;
         }
-        double x = dt_s * (double)(l + 1);
+        double x = dt_s * (double)lag_samples(l);
         sx += x; sy += y; sxx += x * x; sxy += x * y; syy += y * y; nn += 1.0;
     }
     vl_obs_value v = { NAN, NAN };
@@ -806,17 +858,14 @@ vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out)
     if (!layout_of(w, &L) || !L.lags) return VL_ERR_INPUT;
     const double *lag = PTR(w, L.o_lag, double);
     const double dt_s = (double)w->scene.measure.sample_every * w->dt;
-    size_t len = vl_obs_msd_len(w), l0;
+    size_t len = vl_obs_msd_len(w), l0 = 0;
     const double after = w->scene.measure.fit_after_s;
-    if (after > 0.0) {
-        l0 = (size_t)ceil(after / dt_s) - 1;
-        if (after <= dt_s) l0 = 0;
-    } else {
-        l0 = len / 2;
-    }
+    /* from fit_after_s, or over the longer half of the lags reached */
+    const double from_s = after > 0.0 ? after : len ? 0.5 * dt_s * (double)lag_samples(len - 1) : 0.0;
+    while (l0 < len && dt_s * (double)lag_samples(l0) < from_s) l0++;
     memset(out, 0, sizeof *out);
-    out->fit_from_s = dt_s * (double)(l0 + 1);
-    out->fit_to_s = dt_s * (double)len;
+    out->fit_from_s = l0 < len ? dt_s * (double)lag_samples(l0) : NAN;
+    out->fit_to_s = len ? dt_s * (double)lag_samples(len - 1) : NAN;
     vl_obs_value s = slope_of(lag, l0, len, dt_s, 0);
     out->D_m2_s.mean = 0.5 * s.mean;
     out->D_m2_s.err = 0.5 * s.err;

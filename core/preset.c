@@ -108,7 +108,7 @@ static const key_def keys[] = {
     { "measure", "pressure", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.pressure), KP_NONE, NULL, "virial pressure (yes/no)" },
     { "measure", "depletion_fit", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.depletion_fit), KP_NONE, NULL, "fit ln G_LL = (P/T) V_ov (yes/no)" },
     { "measure", "msd", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.msd), KP_NONE, NULL, "mean-squared displacement (yes/no)" },
-    { "measure", "msd_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.msd_points), KP_NONE, NULL, "capacity of the MSD / drag series" },
+    { "measure", "msd_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.msd_points), KP_NONE, NULL, "longest MSD / drag lag, in samples (lags log-spaced)" },
     { "measure", "segregation", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.segregation), KP_NONE, NULL, "cluster order parameter (yes/no)" },
     { "measure", "energy", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.energy), KP_NONE, NULL, "energy balance (yes/no)" },
     { "measure", "sample_every", KK_INT, KU_NONE, 1, 1e15, 0, OFF(measure.sample_every), KP_NONE, NULL, "steps between samples" },

@@ -112,7 +112,7 @@ typedef struct vl_measure {
     int pressure;            /* 1: in-plane virial pressure, total and small */
     int depletion_fit;       /* 1: fit ln G_LL = (P/T) V_ov (needs gr, pressure) */
     int msd;                 /* 1: unwrapped mean-squared displacement of large spheres */
-    int msd_points;          /* MSD / drag lags kept: 1..msd_points samples [1] */
+    int msd_points;          /* longest MSD / drag lag, in samples [1] (lags log-spaced) */
     int segregation;         /* 1: largest-cluster fraction and neighbour count */
     int energy;              /* 1: energy balance (kinetic, potential, work, dissipation) */
     int64_t sample_every;    /* steps between samples [steps] */
@@ -390,8 +390,11 @@ vl_code vl_obs_get_depletion(const vl_world *w, vl_obs_fit *out);
 /* V_ov(r) [m^3] of the fit, for plotting the fitted curve exp((P/T) V_ov). */
 double vl_obs_overlap_volume(double r_m, double r_large_m, double r_small_m);
 
-/* ---- Diffusion and drag. Unwrapped (x, y) of the large spheres, time origins
- * at every sample, lags of 1..msd_points samples (tau = lag sample_every dt).
+/* ---- Diffusion and drag. Unwrapped (x, y) of the large spheres, lags up to
+ * msd_points samples (tau = lag sample_every dt), spaced logarithmically
+ * (multiple-tau): 1..31 samples with origins at every sample, then, level by
+ * level, 8..31 times 4^l samples with origins every 4^l samples; 32 stored
+ * positions per level and sphere instead of one per lag.
  * msd is per component, ((dx^2) + (dy^2))/2 averaged over spheres and
  * origins, so msd = 2 D tau in the diffusive regime; the tagged spheres'
  * mean drift along x at each lag is removed from their dx^2. drift is the

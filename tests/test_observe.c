@@ -211,10 +211,17 @@ static void test_msd_of_free_sphere_is_ballistic(void **state)
     const double pos[3] = { 0.04, 0.04, 0.5 * s.gap_m }, vel[3] = { 0.3, -0.2, 0.1 };
     assert_int_equal(vl_world_set_particle(w, 0, pos, vel, NULL), VL_OK);
     assert_int_equal(vl_world_step(w, 20 * 200), VL_OK); /* crosses the periodic box */
+    /* lags (multiple-tau, 16 positions per level, spacing x4 per level):
+     * 1..15 samples, then 16, 20, .., 48 up to msd_points = 50 */
     size_t len = vl_obs_msd_len(w);
-    assert_int_equal(len, 50);
-    double tau[50], msd[50];
+    assert_int_equal(len, 15 + 9);
+    double tau[24], msd[24];
     assert_int_equal(vl_obs_get_msd(w, tau, msd, NULL, len), VL_OK);
+    const double dt_s = 20 * vl_world_dt(w);
+    for (size_t l = 0; l < len; l++) {
+        const double want = l < 15 ? (double)(l + 1) : 16.0 + 4.0 * (double)(l - 15);
+        assert_true(fabs(tau[l] / dt_s - want) < 1e-9 * want);
+    }
     double v2 = vel[0] * vel[0] + vel[1] * vel[1];
     for (size_t l = 0; l < len; l++)
         assert_true(fabs(msd[l] - 0.5 * v2 * tau[l] * tau[l]) < 1e-9 * msd[l]);
