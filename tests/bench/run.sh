@@ -14,6 +14,7 @@
 #   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
 #                 10,000 steps untimed, 10,000 timed (1/4 period in all), median of 3 (1 at 100x)
 #   threads       parity at threads = 1 and 2: hashes must be equal
+#   streams       bench_streams: 24 doubles per sphere as 24 arrays or 8 triples, at 1x and 100x
 # The table goes to stdout and to docs/bench/speed.tsv.
 set -eu
 BUILD=${BUILD:-build}
@@ -72,6 +73,8 @@ if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shar
   sed 's/^/# lammps: /' "$TMP/lammps" | grep -v '^# lammps: # lammps' || true
 fi
 "$BIN" threads --reps $SREPS --warm $SW --timed $ST >"$TMP/threads" || true
+printf '  running %-22s\n' streams >&2
+"$BUILD/bench/bench_streams" --reps $SREPS >"$TMP/streams" || true
 
 {
   printf '# %-20s %7s %6s %7s %4s %9s %10s %10s %21s %7s %6s %s\n' case N warm timed reps \
@@ -100,6 +103,9 @@ fi
   if [ -n "$LAMMPS_RATE" ]; then
     awk -F'\t' -v lr="$LAMMPS_RATE" '$2 != "FAILED" {printf "  2 threads / LAMMPS 1 core (wall) = %.2f\n", $7 / lr}' "$TMP/threads"
   fi
+  echo
+  echo "  memory streams on this machine (no vlayer code: the floor of the step's passes):"
+  sed 's/^/  /' "$TMP/streams"
 } | tee "$TMP/table"
 {
   echo "# make bench, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc --all) cores,$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2), load $(cut -d' ' -f1-3 /proc/loadavg)"
