@@ -19,6 +19,7 @@ static inline int omp_get_num_threads(void) { return 1; }
 
 static size_t align_up(size_t v) { return (v + (VL_WORLD_ALIGN - 1)) & ~(size_t)(VL_WORLD_ALIGN - 1); }
 
+
 /* Pair-list capacity. A hard upper bound from packing: around a sphere of
  * radius r_a, partners of radius r_b listed within r_a + r_b + skin lie in a
  * shell whose volume, times the densest packing over V_b, bounds their
@@ -108,12 +109,20 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.pair_first, n + 1, uint32_t); TAKE(a.pair_j, cap, uint32_t);
     TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
     TAKE(a.rev_first, n + 1, uint32_t);
-    /* Regions shared by arrays never live at once. The rebuild's carried
-     * springs (old) are taken before the new list is made and used up
-     * before the reverse index is written over them; the threaded step's
-     * contact slots are rewritten every step after the rebuild. The
-     * rebuild's permutation scratch uses the contact forces, which are
-     * likewise per step. */
+    TAKE(a.contact_mark, n, uint8_t);
+    if (history) {
+        TAKE(a.pair_xi, 3 * cap, double);
+        TAKE(a.pair_touch, cap, uint8_t);
+        TAKE(a.plate_touch, n, uint8_t);
+    }
+    TAKE(a.cell_start, ncell + 1, uint32_t); TAKE(a.cell_of, n, uint32_t);
+    TAKE(a.order, n, uint32_t); TAKE(a.slot_of_old, n, uint32_t);
+    /* Last, what the serial step never sweeps, in regions shared by arrays
+     * never live at once. The rebuild's carried springs (old) are taken
+     * before the new list is made and used up before the reverse index is
+     * written over them; the threaded step's contact slots are rewritten
+     * every step after the rebuild. The rebuild's permutation scratch uses
+     * the contact forces, which are likewise per step. */
     size_t slots_bytes = 2 * cap * sizeof(uint32_t);
     size_t old_bytes = history ? history_capacity(cap) * sizeof(vl_old_contact) : 0;
     unsigned char *shared = NULL;
@@ -126,14 +135,6 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     size_t cf = 6 * contact_capacity(cap);
     TAKE(a.contact_f, cf > 6 * n ? cf : 6 * n, double);
     a.scratch = a.contact_f;
-    TAKE(a.contact_mark, n, uint8_t);
-    if (history) {
-        TAKE(a.pair_xi, 3 * cap, double);
-        TAKE(a.pair_touch, cap, uint8_t);
-        TAKE(a.plate_touch, n, uint8_t);
-    }
-    TAKE(a.cell_start, ncell + 1, uint32_t); TAKE(a.cell_of, n, uint32_t);
-    TAKE(a.order, n, uint32_t); TAKE(a.slot_of_old, n, uint32_t);
     TAKE(a.obs, vl__obs_size(s), unsigned char);
 #undef TAKE
     if (w) {
