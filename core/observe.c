@@ -331,18 +331,25 @@ static void sample_msd(vl_world *w, const obs_layout *L)
     const uint64_t t = H->msd_samples++;
     /* the lags of a level, [first, end) in lag indices */
     size_t first = 0;
-    for (int lv = 0; lv < L->levels; lv++) {
+    const double *sample = NULL; /* this sample's positions, stored in level 0 */
+    uint64_t spacing = 1;        /* samples between the positions of level lv */
+    for (int lv = 0; lv < L->levels; lv++, spacing *= VL_MSD_FACTOR) {
         const size_t end = lv == 0 ? VL_MSD_SLOTS - 1
                                    : first + VL_MSD_SLOTS - VL_MSD_SLOTS / VL_MSD_FACTOR;
-        if (t % level_spacing((size_t)lv)) break; /* and so are the levels above */
+        if (t % spacing) break; /* and so are the levels above */
         double *base = ring + (size_t)lv * level_doubles;
         const size_t now = H->level_count[lv] ? (size_t)((H->level_head[lv] + 1) % VL_MSD_SLOTS) : 0;
         double *cur = base + now * nl * 2;
-        for (size_t i = 0; i < w->n; i++) {
-            if (a->species[i] != LARGE) continue;
-            size_t k = a->id[i] - w->drag_id_base; /* large spheres have consecutive ids */
-            cur[2 * k] = a->x[i] + (double)a->image_x[i] * w->lx;
-            cur[2 * k + 1] = a->y[i] + (double)a->image_y[i] * w->ly;
+        if (sample) {
+            memcpy(cur, sample, nl * 2 * sizeof(double));
+        } else {
+            for (size_t i = 0; i < w->n; i++) {
+                if (a->species[i] != LARGE) continue;
+                size_t k = a->id[i] - w->drag_id_base; /* large spheres have consecutive ids */
+                cur[2 * k] = a->x[i] + (double)a->image_x[i] * w->lx;
+                cur[2 * k + 1] = a->y[i] + (double)a->image_y[i] * w->ly;
+            }
+            sample = cur;
         }
         H->level_head[lv] = now;
         if (H->level_count[lv] < VL_MSD_SLOTS) H->level_count[lv]++;

@@ -164,6 +164,8 @@ static inline int bench_cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+#define BENCH_MAX_REPS 64 /* repetitions a benchmark row may ask for */
+
 static inline double bench_median(double *v, int n)
 {
     qsort(v, (size_t)n, sizeof *v, bench_cmp_double);

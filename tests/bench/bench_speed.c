@@ -19,7 +19,6 @@
 
 #include <sys/resource.h>
 
-#define MAX_REPS 64
 
 typedef struct bench_case {
     const char *name;
@@ -169,7 +168,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--scale")) scale = atof(argv[i + 1]);
         else usage();
     }
-    if (reps < 1 || reps > MAX_REPS || scale <= 0.0) usage();
+    if (reps < 1 || reps > BENCH_MAX_REPS || scale <= 0.0) usage();
     vl_scene s = scene_of(c, scale);
     /* the LAMMPS protocol by default: one vibration period untimed, two timed */
     uint64_t period = (uint64_t)llround(1.0 / (s.frequency_Hz * vl_scene_dt(&s)));
@@ -183,7 +182,7 @@ int main(int argc, char **argv)
         uint64_t hash[2];
         for (int t = 0; t < 2; t++) {
             s.threads = t + 1;
-            double v[MAX_REPS];
+            double v[BENCH_MAX_REPS];
             run_result r;
             for (int k = 0; k < reps; k++) {
                 r = run_once(&s, (uint64_t)warm, (uint64_t)timed);
@@ -203,7 +202,7 @@ int main(int argc, char **argv)
         return hash[0] == hash[1] ? 0 : 1;
     }
 
-    double v[MAX_REPS], vc[MAX_REPS];
+    double v[BENCH_MAX_REPS], vc[BENCH_MAX_REPS];
     run_result r;
     uint64_t first_hash = 0;
     int same = 1;

@@ -14,7 +14,6 @@
 #include <stdint.h>
 
 #define DOUBLES_PER_SPHERE 24
-#define MAX_REPS 16
 #define SPHERES_1X 3432
 #define SPHERES_100X 343200
 #define BLOCK 64                    /* spheres per block in the fused sweep */
@@ -49,7 +48,7 @@ static double ns_per_sphere(const layout *L, size_t n, int reps)
         for (size_t i = 0; i < n * (size_t)L->per_sphere; i++) a[k][i] = (double)i;
     }
     const int sweeps = (int)(TOUCHED_BYTES_TARGET / ((double)n * DOUBLES_PER_SPHERE * 8.0)) + 1;
-    double v[MAX_REPS];
+    double v[BENCH_MAX_REPS];
     sweep(a, L, n); /* warm */
     for (int r = 0; r < reps; r++) {
         double t0 = bench_now_s();
@@ -70,7 +69,10 @@ int main(int argc, char **argv)
     int reps = 3;
     for (int i = 1; i + 1 < argc; i += 2)
         if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
-    if (reps < 1 || reps > MAX_REPS) reps = 3;
+    if (reps < 1 || reps > BENCH_MAX_REPS) {
+        fprintf(stderr, "usage: bench_streams [--reps 1..%d]\n", BENCH_MAX_REPS);
+        return 2;
+    }
     const layout layouts[] = {
         { "24 arrays, blocks of 64", 24, 1, BLOCK },
         { "8 triples, blocks of 64", 8, 3, BLOCK },
