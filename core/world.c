@@ -566,6 +566,31 @@ static void kick3_any(size_t n, double h, double *vx, double *vy, double *vz, co
     }
 }
 
+/* Velocities and spins in one loop (the same arithmetic as two kick3_open
+ * without prediction): one sweep of memory instead of two where the arrays
+ * do not fit in cache (lammps-parity at 100x N: 4 % faster). With the
+ * predictions too, a loop over 22 arrays is slower than two over 10. */
+static inline __attribute__((always_inline)) void
+kick6_open(size_t n, double h, double *restrict vx, double *restrict vy, double *restrict vz,
+           const double *restrict fx, const double *restrict fy, const double *restrict fz,
+           const double *restrict inv_m, double *restrict wx, double *restrict wy,
+           double *restrict wz, const double *restrict tx, const double *restrict ty,
+           const double *restrict tz, const double *restrict inv_i, const bool closing)
+{
+    for (size_t i = 0; i < n; i++) {
+        double s = h * inv_m[i];
+        double ux = vx[i], uy = vy[i], uz = vz[i];
+        if (closing) { ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i]; }
+        ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i];
+        vx[i] = ux; vy[i] = uy; vz[i] = uz;
+        double q = h * inv_i[i];
+        double ox = wx[i], oy = wy[i], oz = wz[i];
+        if (closing) { ox += q * tx[i]; oy += q * ty[i]; oz += q * tz[i]; }
+        ox += q * tx[i]; oy += q * ty[i]; oz += q * tz[i];
+        wx[i] = ox; wy[i] = oy; wz[i] = oz;
+    }
+}
+
 /* Drift by dt. Returns bit 0: some move above the health limit (or NaN);
  * bit 1: some displacement since the last rebuild above half the skin. */
 static int drift3(size_t n, double dt, double lim2, double half_skin2, double *restrict x,
@@ -597,13 +622,23 @@ static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size
     const double h = 0.5 * w->dt;
     const size_t m = e - b;
     const bool pred = a->px != NULL;
-    kick3_any(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
-              a->inv_mass + b, pred ? a->px + b : NULL, pred ? a->py + b : NULL,
-              pred ? a->pz + b : NULL, closing);
-    if (spin)
-        kick3_any(m, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
-                  a->inv_inertia + b, pred ? a->pwx + b : NULL, pred ? a->pwy + b : NULL,
-                  pred ? a->pwz + b : NULL, closing);
+    if (spin && !pred) {
+#define KICK6(closing)                                                                       \
+    kick6_open(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,         \
+               a->inv_mass + b, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b,         \
+               a->tz + b, a->inv_inertia + b, closing)
+        if (closing) KICK6(true);
+        else KICK6(false);
+#undef KICK6
+    } else {
+        kick3_any(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
+                  a->inv_mass + b, pred ? a->px + b : NULL, pred ? a->py + b : NULL,
+                  pred ? a->pz + b : NULL, closing);
+        if (spin)
+            kick3_any(m, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
+                      a->inv_inertia + b, pred ? a->pwx + b : NULL, pred ? a->pwy + b : NULL,
+                      pred ? a->pwz + b : NULL, closing);
+    }
     return drift3(m, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin, a->x + b,
                   a->y + b, a->z + b, a->vx + b, a->vy + b, a->vz + b, a->x0 + b, a->y0 + b,
                   a->z0 + b);
