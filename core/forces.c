@@ -181,6 +181,8 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
             a->fx[i] += drag;
         }
         if (acc && body) {
+            /* touching a plate: vl__obs_power must take this sphere's full terms */
+            if (db > 0.0 || dt_ > 0.0) a->contact_mark[i] = 1;
             double *bo = body + 6 * i;
             bo[0] = a->fx[i]; bo[1] = a->fy[i]; bo[2] = a->fz[i];
             if (FRIC != FRIC_NONE) { bo[3] = a->tx[i]; bo[4] = a->ty[i]; bo[5] = a->tz[i]; }
@@ -321,6 +323,8 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
     uint64_t contacts = 0;
     double worst = w->counters.max_overlap_ratio;
     double elastic = 0.0;
+    /* energy balance: mark the spheres in contact (vl__obs_power) */
+    const bool mark = acc && vl__obs_body(w) != NULL;
     for (size_t i = 0; i < n; i++) {
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         if (pb == pe) continue;
@@ -344,6 +348,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
                 xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
                 a->pair_touch[p] = 1;
             }
+            if (mark) a->contact_mark[i] = a->contact_mark[j] = 1;
             const double rj = a->radius[j];
             if (FRIC != FRIC_NONE) {
                 txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2];

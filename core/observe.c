@@ -568,14 +568,30 @@ void vl__obs_power(vl_world *w)
     vl__plate(w, w->step, &zb, &vzb);
     double p[ENERGY_CLASSES] = { 0.0 }; /* [W] */
     double q = 0.0;                     /* sum |F|^2/m + |T|^2/I [N^2/kg] */
+    /* A sphere that touched nothing this step and is not dragged carries
+     * gravity alone: its plate, contact and drag terms are exactly zero and
+     * its |F|^2/m is its species' (m g)^2/m, written as the loop below
+     * forms it, so skipping it keeps every sum bit for bit. The kernels
+     * mark the others in contact_mark; they are cleared here. */
+    double q_free[VL_MAX_SPECIES];
+    for (int k = 0; k < w->n_species; k++) {
+        const double fz = -w->species_mass[k] * g, inv_m = 1.0 / w->species_mass[k];
+        q_free[k] = (0.0 * 0.0 + 0.0 * 0.0 + fz * fz) * inv_m;
+    }
+    uint8_t *mark = a->contact_mark;
     for (size_t i = 0; i < w->n; i++) {
+        const bool dragged =
+            ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag;
+        if (!mark[i] && !dragged) {
+            q += q_free[a->species[i]];
+            continue;
+        }
+        mark[i] = 0;
         const double *bo = body + 6 * i;
         const double s = h * a->inv_mass[i];
         const double vx = a->vx[i] + s * a->fx[i], vy = a->vy[i] + s * a->fy[i],
                      vz = a->vz[i] + s * a->fz[i]; /* v_n [m/s] */
-        double fd = 0.0; /* drag on this sphere [N] */
-        if (ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag)
-            fd = drag;
+        const double fd = dragged ? drag : 0.0; /* drag on this sphere [N] */
         /* plate force: the body force less gravity and drag [N] */
         const double px = bo[0] - fd, py = bo[1], pz = bo[2] + a->mass[i] * g;
         double pp = px * vx + py * vy + pz * vz;
