@@ -408,6 +408,41 @@ static void test_elastic_layer_energy_error_is_second_order(void **state)
     assert_true(ra / rb > 3.0 && ra / rb < 5.3);
 }
 
+/* The energy balance takes the full terms only of spheres the kernels marked
+ * as touching something (and of dragged ones); every other sphere adds its
+ * species' |F|^2/m. A world whose spheres are all marked before each step
+ * takes the full terms everywhere: both must give the same bits. */
+static void test_energy_shortcut_for_free_spheres_keeps_every_bit(void **state)
+{
+    (void)state;
+    vl_scene s = vt_scene_counts(12, 120);
+    s.lx_m = s.ly_m = 0.04;
+    s.measure.energy = 1;
+    s.measure.sample_every = 10;
+    s.measure.drag_count = 2;
+    s.measure.drag_force_N = 1e-4;
+    s.initial_speed_m_s = 0.2;
+    s.warmup_s = 0.0;
+    vt_world a = vt_world_must(&s), b = vt_world_must(&s);
+    uint64_t contacts = 0;
+    for (int k = 0; k < 3000; k++) {
+        memset(b.w->a.contact_mark, 1, b.w->n);
+        assert_int_equal(vl_world_step(a.w, 1), VL_OK);
+        assert_int_equal(vl_world_step(b.w, 1), VL_OK);
+        contacts += vl_world_counters(a.w).contacts;
+    }
+    vl_obs_energy ea, eb;
+    assert_int_equal(vl_obs_get_energy(a.w, &ea), VL_OK);
+    assert_int_equal(vl_obs_get_energy(b.w, &eb), VL_OK);
+    printf("  %llu sphere contacts over the run; dissipated %.6g J, residual %.3g J\n",
+           (unsigned long long)contacts, ea.dissipated_J, ea.residual_J);
+    assert_true(contacts > 0 && ea.dissipated_J > 0.0);
+    assert_memory_equal(&ea, &eb, sizeof ea);
+    assert_true(vl_world_hash(a.w) == vl_world_hash(b.w));
+    vt_world_free(&a);
+    vt_world_free(&b);
+}
+
 /* The series keeps its capacity by dropping every other row: times stay
  * evenly spaced and the last row is recent. */
 static void test_series_coarsens_when_full(void **state)
@@ -440,6 +475,7 @@ int main(void)
         cmocka_unit_test(test_snapshot_resumes_averages_and_reset_clears),
         cmocka_unit_test(test_energy_residual_is_gravity_dt2_boundary_term),
         cmocka_unit_test(test_elastic_layer_energy_error_is_second_order),
+        cmocka_unit_test(test_energy_shortcut_for_free_spheres_keeps_every_bit),
         cmocka_unit_test(test_series_coarsens_when_full),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
