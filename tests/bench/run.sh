@@ -12,7 +12,7 @@
 #                 parity-noobs (history, no observables); the coulomb and the frictionless kernel
 #                 (no observables) against parity-noobs: 1 period untimed, 1 timed, median of 3
 #   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
-#                 10,000 steps untimed, 10,000 timed (1/4 period in all), median of 3 (1 at 100x)
+#                 10,000 steps untimed, 10,000 timed (1/4 period in all), median of 3
 #   threads       parity at threads = 1 and 2: hashes must be equal
 #   streams       bench_streams: 24 doubles per sphere as 24 arrays or 8 triples, at 1x and 100x
 # The table goes to stdout and to docs/bench/speed.tsv.
@@ -57,7 +57,7 @@ row parity-frictionless parity-frictionless --reps $SREPS --warm $P --timed $P
 row parity-noobs      parity-noobs        --reps $SREPS --warm $P --timed $P
 row scale-1x          parity --scale 1    --reps $SREPS --warm $SW --timed $ST
 row scale-10x         parity --scale 10   --reps $SREPS --warm $SW --timed $ST
-row scale-100x        parity --scale 100  --reps 1      --warm $SW --timed $ST
+row scale-100x        parity --scale 100  --reps $SREPS --warm $SW --timed $ST
 
 LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
 if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
