@@ -71,6 +71,7 @@ static inline vl_scene bench_scene_parity(double scale)
     s.tangential_damping = 0.5;
     s.friction = s.friction_wall = 0.2;
     s.dt_s = 1.0 / (BENCH_NU_HZ * PARITY_STEPS_PER_PERIOD);
+    s.integrator = VL_INTEGRATOR_VERLET; /* LAMMPS's scheme, as the preset says */
     return s;
 }
 
