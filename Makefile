@@ -27,6 +27,9 @@ CMOCKA_LIBS = $(shell pkg-config --libs cmocka 2>/dev/null)
 VL_CFLAGS := -std=gnu11 $(OPT) -g -fopenmp -Wall -Wextra -Wshadow -Wno-unused-parameter \
              -ffp-contract=off -fno-fast-math -Icore -MMD -MP $(PC_CFLAGS) $(CFLAGS)
 VL_LIBS    = $(PC_LIBS) -lm
+# What the core reports as its build flags (manifest.json, --version): the
+# ones that decide its arithmetic.
+VL_CODEGEN := -std=gnu11 $(OPT) -fopenmp -ffp-contract=off -fno-fast-math $(CFLAGS)
 
 ifeq ($(V),1)
 Q :=
@@ -59,6 +62,8 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC      $<")
 	$(Q)$(CC) $(VL_CFLAGS) -c $< -o $@
+
+$(BUILD)/core/world.o: VL_CFLAGS += -DVL_BUILD_FLAGS='"$(strip $(subst ",,$(subst ',,$(VL_CODEGEN))))"'
 
 $(LIB): $(CORE_OBJ)
 	@$(if $(Q),echo "  AR      $@")

@@ -32,6 +32,10 @@ extern "C" {
 /* Bumped whenever the world memory layout or the snapshot format changes. */
 #define VL_LAYOUT_VERSION 2u
 
+/* The compiler flags that decide the core's arithmetic, as the core was
+ * built (same binary, scene and seed give the same bits; other flags may not). */
+const char *vl_build_flags(void);
+
 #define VL_MAX_SPECIES 4   /* presets use two: 0 = large, 1 = small */
 #define VL_MSG_LEN 256
 

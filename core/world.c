@@ -833,6 +833,11 @@ const vl_status *vl_world_status(const vl_world *w) { return &w->status; }
 
 static const char *param_names[VL_PARAM_COUNT] = { "gamma", "frequency", "friction",
                                                    "friction_wall", "drag_force" };
+#ifndef VL_BUILD_FLAGS
+#define VL_BUILD_FLAGS "unknown (built without the Makefile)"
+#endif
+const char *vl_build_flags(void) { return VL_BUILD_FLAGS; }
+
 const char *vl_param_name(vl_param p) { return p < VL_PARAM_COUNT ? param_names[p] : "?"; }
 
 vl_code vl_world_set_param(vl_world *w, vl_param p, double v)

@@ -253,7 +253,9 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     fputs("{\n  \"format\": \"vlayer-manifest 1\",\n  \"version\": \"" VL_VERSION "\",\n", f);
     fprintf(f, "  \"layout\": %u,\n  \"compiler\": ", VL_LAYOUT_VERSION);
     json_str(f, hl_build_info());
-    fputs(",\n  \"flags\": \"-std=gnu11 -ffp-contract=off -fno-fast-math\",\n  \"preset\": ", f);
+    fputs(",\n  \"flags\": ", f);
+    json_str(f, vl_build_flags());
+    fputs(",\n  \"preset\": ", f);
     json_str(f, r->preset_path);
     fputs(",\n  \"overrides\": [", f);
     for (int i = 0; i < r->n_sets; i++) {

@@ -129,6 +129,8 @@ for k in ["T_s", "T_L", "P", "P_small", "segregation"]:
 assert m["D_L"] is None and m["T_FD"] is None and m["v_term"] is None, "unmeasured keys must be null"
 assert m["T_s"] > 0 and m["T_L"] > 0 and m["P"] > 0
 assert m["final_hash"] in open(log).read()
+# the flags the core was built with (the ones that decide its bits)
+assert "-ffp-contract=off" in m["flags"] and "-ffast-math" not in m["flags"].replace("-fno-fast-math", ""), m["flags"]
 
 def table(path, columns):
     head, rows = None, []
