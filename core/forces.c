@@ -143,7 +143,7 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
     double zb, vzb, zb_prev = 0.0, vzb_prev;
     vl__plate(w, w->step, &zb, &vzb);
     if (EDGE) vl__plate(w, w->step - 1, &zb_prev, &vzb_prev);
-    const double zt = zb + w->gap, g = w->gravity;
+    const double zt = zb + w->gap;
     const double drag = w->param[VL_PARAM_DRAG_FORCE];
     const int64_t ndrag = drag != 0.0 ? w->scene.measure.drag_count : 0;
     double sums[1] = { 0.0 }; /* elastic [J] */
@@ -151,12 +151,11 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
      * at full-step velocities after the forces (vl__obs_power) */
     double *body = acc ? vl__obs_body(w) : NULL;
     for (size_t i = b; i < e; i++) {
-        a->fx[i] = 0.0;
-        a->fy[i] = 0.0;
-        a->fz[i] = -a->mass[i] * g;
-        if (FRIC != FRIC_NONE) a->tx[i] = a->ty[i] = a->tz[i] = 0.0;
+        /* f and the torque hold gravity alone here (vl__forces_reset) */
         const double z = a->z[i], r = a->radius[i];
         const double db = r - (z - zb), dt_ = r - (zt - z);
+        if (db > 0.0 || dt_ > 0.0) /* j's owner may mark it at the same time: both write 1 */
+            __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
         if (db > 0.0) {
             if (!(z > zb))
                 vl__fail_in(w, VL_PASS_PLATES, VL_ERR_ESCAPE, i, -1, "z below the bottom plate", z,
@@ -179,10 +178,9 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
         }
         if (ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag) {
             a->fx[i] += drag;
+            __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
         }
         if (acc && body) {
-            /* touching a plate: vl__obs_power must take this sphere's full terms */
-            if (db > 0.0 || dt_ > 0.0) a->contact_mark[i] = 1;
             double *bo = body + 6 * i;
             bo[0] = a->fx[i]; bo[1] = a->fy[i]; bo[2] = a->fz[i];
             if (FRIC != FRIC_NONE) { bo[3] = a->tx[i]; bo[4] = a->ty[i]; bo[5] = a->tz[i]; }
@@ -323,8 +321,6 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
     uint64_t contacts = 0;
     double worst = w->counters.max_overlap_ratio;
     double elastic = 0.0;
-    /* energy balance: mark the spheres in contact (vl__obs_power) */
-    const bool mark = acc && vl__obs_body(w) != NULL;
     for (size_t i = 0; i < n; i++) {
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         if (pb == pe) continue;
@@ -348,7 +344,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
                 xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
                 a->pair_touch[p] = 1;
             }
-            if (mark) a->contact_mark[i] = a->contact_mark[j] = 1;
+            a->contact_mark[i] = a->contact_mark[j] = 1;
             const double rj = a->radius[j];
             if (FRIC != FRIC_NONE) {
                 txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2];
@@ -432,7 +428,6 @@ ALWAYS_INLINE void pairs_collect(vl_world *w, size_t b, size_t e, const int FRIC
         /* untouched: body and plate forces only (the serial loop adds zeros, which
            cannot change a sum that is not -0) */
         if (!a->contact_mark[i]) continue;
-        a->contact_mark[i] = 0;
         const uint32_t qb = a->rev_first[i], qe = a->rev_first[i + 1];
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         const double ri = a->radius[i];
@@ -460,6 +455,27 @@ ALWAYS_INLINE void pairs_collect(vl_world *w, size_t b, size_t e, const int FRIC
         }
         a->fx[i] = fx; a->fy[i] = fy; a->fz[i] = fz;
         if (FRIC != FRIC_NONE) { a->tx[i] = tx; a->ty[i] = ty; a->tz[i] = tz; }
+    }
+}
+
+/* ------------------------------------------------------------------ reset */
+
+/* Spheres [b, e) that a force pass marked (a plate, a contact or the drag)
+ * get gravity alone back, and lose the mark, once a kick has used their
+ * forces: the plate pass then writes nothing for the spheres that touch
+ * nothing, most of them in a dilute layer. */
+void vl__forces_reset(vl_world *w, size_t b, size_t e)
+{
+    vl_arrays *a = &w->a;
+    const double g = w->gravity;
+    const bool spin = a->tx != NULL;
+    for (size_t i = b; i < e; i++) {
+        if (!a->contact_mark[i]) continue;
+        a->contact_mark[i] = 0;
+        a->fx[i] = 0.0;
+        a->fy[i] = 0.0;
+        a->fz[i] = -a->mass[i] * g;
+        if (spin) a->tx[i] = a->ty[i] = a->tz[i] = 0.0;
     }
 }
 

@@ -75,7 +75,8 @@ typedef struct vl_arrays {
     /* threaded step: this step's touching pairs, found by the rows' owners */
     uint32_t *contact_slot; /* [pair_cap] slot in contact_f, or UINT32_MAX */
     double *contact_f;      /* [contact_cap x 6] force on j [N], n x F_t [N] */
-    uint8_t *contact_mark;  /* [n] 1: the sphere touches another this step */
+    uint8_t *contact_mark;  /* [n] 1: the last force pass gave the sphere more than
+                               gravity (a plate, a contact, the drag) */
     /* springs of the pairs in contact before a rebuild, by old slots, ascending
        (shares rev_pair and contact_slot: see vl__layout) */
     struct vl_old_contact *old;
@@ -166,6 +167,9 @@ vl_code vl__forces(vl_world *w);      /* forces.c: all forces at the current pos
  * their pair forces in the serial order. */
 uint64_t vl__forces_rows(vl_world *w, size_t b, size_t e, double *worst_ratio);
 void vl__forces_collect(vl_world *w, size_t b, size_t e);
+/* After a kick has used the forces: spheres [b, e) marked in contact_mark by
+ * the last force pass get gravity alone back (the plate pass adds to it). */
+void vl__forces_reset(vl_world *w, size_t b, size_t e);
 void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
 
 /* The health checks record the failure the serial loops meet first: an

@@ -572,13 +572,13 @@ void vl__obs_power(vl_world *w)
      * gravity alone: its plate, contact and drag terms are exactly zero and
      * its |F|^2/m is its species' (m g)^2/m, written as the loop below
      * forms it, so skipping it keeps every sum bit for bit. The kernels
-     * mark the others in contact_mark; they are cleared here. */
+     * mark the others in contact_mark (vl__forces_reset clears them). */
     double q_free[VL_MAX_SPECIES];
     for (int k = 0; k < w->n_species; k++) {
         const double fz = -w->species_mass[k] * g, inv_m = 1.0 / w->species_mass[k];
         q_free[k] = (0.0 * 0.0 + 0.0 * 0.0 + fz * fz) * inv_m;
     }
-    uint8_t *mark = a->contact_mark;
+    const uint8_t *mark = a->contact_mark;
     for (size_t i = 0; i < w->n; i++) {
         const bool dragged =
             ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag;
@@ -586,7 +586,6 @@ void vl__obs_power(vl_world *w)
             q += q_free[a->species[i]];
             continue;
         }
-        mark[i] = 0;
         const double *bo = body + 6 * i;
         const double s = h * a->inv_mass[i];
         const double vx = a->vx[i] + s * a->fx[i], vy = a->vy[i] + s * a->fy[i],

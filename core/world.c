@@ -484,6 +484,8 @@ vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *s
         }
     }
 #endif
+    memset(a->contact_mark, 1, w->n); /* every sphere: gravity alone before the first forces */
+    vl__forces_reset(w, 0, w->n);
     w->need_rebuild = true;
     vl__rebuild(w);
     vl_code c = vl__forces(w);
@@ -687,6 +689,7 @@ static vl_code step_serial(vl_world *w, uint64_t nsteps)
     bool pending = false; /* the closing half kick of the previous step is due */
     for (uint64_t k = 0; k < nsteps; k++) {
         int f = kick_drift_range(w, spin, pending, 0, w->n);
+        vl__forces_reset(w, 0, w->n);
         pending = false;
         if (f & 1) {
             fail_too_fast(w);
@@ -764,6 +767,7 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
         const size_t b = w->n * (size_t)t / (size_t)tn, e = w->n * (size_t)(t + 1) / (size_t)tn;
         for (uint64_t k = 0; k < nsteps; k++) {
             flags[t] = kick_drift_range(w, spin, pending, b, e);
+            vl__forces_reset(w, b, e);
             spin_barrier_wait(&bar, &sense);
             if (t == 0) {
                 int f = 0;
@@ -913,6 +917,7 @@ vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double p[3], const
             memset(&a->plate_xi[6 * i], 0, 6 * sizeof(double));
             a->plate_touch[i] = 0;
         }
+        vl__forces_reset(w, 0, w->n);
         vl__rebuild(w);
         return vl__forces(w);
     }
