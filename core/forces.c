@@ -208,10 +208,13 @@ ALWAYS_INLINE bool pair_eval(const vl_world *w, size_t i, uint32_t j, uint32_t p
     const double dx = (a->x[j] - a->x[i]) + (double)a->pair_sx[p] * w->lx;
     const double dy = (a->y[j] - a->y[i]) + (double)a->pair_sy[p] * w->ly;
     const double dz = a->z[j] - a->z[i];
-    const double ri = a->radius[i], rj = a->radius[j], rsum = ri + rj;
+    /* radii by species: one byte per sphere to fetch, not eight (the pass is
+     * mostly this distance test, and memory-bound in large boxes) */
+    const int si = a->species[i], sj = a->species[j];
+    const double ri = w->species_radius[si], rj = w->species_radius[sj], rsum = ri + rj;
     const double r2 = dx * dx + dy * dy + dz * dz;
     if (r2 >= rsum * rsum) return false;
-    const vl_law *l = &w->law[a->species[i]][a->species[j]];
+    const vl_law *l = &w->law[si][sj];
     const double r = sqrt(r2), inv_r = 1.0 / r;
     const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
     const double delta = rsum - r;
@@ -306,7 +309,7 @@ ALWAYS_INLINE void pair_health(vl_world *w, size_t i, uint32_t j, const pair_out
     if (o->delta > o->law->delta_max)
         vl__fail_in(w, VL_PASS_PAIRS, VL_ERR_NUMERIC, i, j, "overlap", o->delta,
                     o->law->delta_max);
-    const double ri = a->radius[i], rj = a->radius[j];
+    const double ri = w->species_radius[a->species[i]], rj = w->species_radius[a->species[j]];
     const double ratio = o->delta / (ri < rj ? ri : rj);
     if (ratio > *worst) *worst = ratio;
 }
@@ -324,8 +327,8 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
     for (size_t i = 0; i < n; i++) {
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         if (pb == pe) continue;
-        const double ri = a->radius[i];
         const int si = a->species[i];
+        const double ri = w->species_radius[si];
         double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
         for (uint32_t p = pb; p < pe; p++) {
             const uint32_t j = a->pair_j[p];
@@ -345,7 +348,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
                 a->pair_touch[p] = 1;
             }
             a->contact_mark[i] = a->contact_mark[j] = 1;
-            const double rj = a->radius[j];
+            const double rj = w->species_radius[a->species[j]];
             if (FRIC != FRIC_NONE) {
                 txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2];
                 a->tx[j] -= rj * o.c[0]; a->ty[j] -= rj * o.c[1]; a->tz[j] -= rj * o.c[2];
@@ -470,6 +473,15 @@ void vl__forces_reset(vl_world *w, size_t b, size_t e)
     const double g = w->gravity;
     const bool spin = a->tx != NULL;
     for (size_t i = b; i < e; i++) {
+        /* most marks are 0: skip them eight at a time */
+        if ((i & 7) == 0 && i + 8 <= e) {
+            uint64_t word;
+            memcpy(&word, &a->contact_mark[i], sizeof word);
+            if (word == 0) {
+                i += 7;
+                continue;
+            }
+        }
         if (!a->contact_mark[i]) continue;
         a->contact_mark[i] = 0;
         a->fx[i] = 0.0;
