@@ -2,7 +2,8 @@
 # run.sh -- `make bench`: throughput table, side by side with LAMMPS when installed.
 #
 #   BUILD=build sh tests/bench/run.sh          (make bench sets BUILD)
-#   QUICK=1 ...                                 (shorter protocol everywhere, for a smoke run)
+#   QUICK=1 ...                                 (shorter protocol everywhere, for a smoke run;
+#                                                SREPS_QUICK=3 keeps 3 rounds of the median-of-3 rows)
 #   LAMMPS_REPS=3 ...                           (LAMMPS repetitions; 0 skips LAMMPS)
 #
 # Rows (one process per row, so peak RSS is the row's own):
@@ -12,7 +13,8 @@
 #                 parity-noobs (history, no observables); the coulomb and the frictionless kernel
 #                 (no observables) against parity-noobs: 1 period untimed, 1 timed, median of 3
 #   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
-#                 10,000 steps untimed, 10,000 timed (1/4 period in all), median of 3
+#                 10,000 steps untimed, 10,000 timed (1/4 period in all); the sizes in turn,
+#                 3 rounds, median round (and the median of the rounds' paired 100x/1x)
 #   threads       parity at threads = 1 and 2: hashes must be equal
 #   streams       bench_streams: 24 doubles per sphere as 24 arrays or 8 triples, at 1x and 100x
 # The table goes to stdout and to docs/bench/speed.tsv.
@@ -33,7 +35,7 @@ P=79760        # lammps-parity steps per vibration period
 F=33333        # fig2 steps per period (dt = 1 us)
 REPS=5; SREPS=3; SW=10000; ST=10000
 if [ "$QUICK" = 1 ]; then
-  P=8000; F=4000; REPS=3; SREPS=1; SW=2000; ST=2000
+  P=8000; F=4000; REPS=3; SREPS=${SREPS_QUICK:-1}; SW=2000; ST=2000
   echo "# QUICK=1: shortened protocol (not the LAMMPS protocol)"
 fi
 
@@ -55,9 +57,38 @@ row parity-full       parity-full         --reps $SREPS --warm $P --timed $P
 row parity-coulomb    parity-coulomb      --reps $SREPS --warm $P --timed $P
 row parity-frictionless parity-frictionless --reps $SREPS --warm $P --timed $P
 row parity-noobs      parity-noobs        --reps $SREPS --warm $P --timed $P
-row scale-1x          parity --scale 1    --reps $SREPS --warm $SW --timed $ST
-row scale-10x         parity --scale 10   --reps $SREPS --warm $SW --timed $ST
-row scale-100x        parity --scale 100  --reps $SREPS --warm $SW --timed $ST
+# Scaling: the three sizes in turn, one repetition each, for $SREPS rounds, so
+# that the host's changing memory bandwidth falls on every size alike (runs
+# minutes apart differed by 30 % at 100x); each row is the median round, its
+# wall min..max the spread over the rounds; the paired ratio is the median of
+# the rounds' own 100x/1x.
+: >"$TMP/scale"
+r=1
+while [ "$r" -le "$SREPS" ]; do
+  for sc in 1 10 100; do
+    printf '  running %-22s parity --scale %s, round %s of %s\n' "scale-${sc}x" "$sc" "$r" "$SREPS" >&2
+    "$BIN" parity --scale "$sc" --reps 1 --warm $SW --timed $ST | sed "s/^[^\t]*/scale-${sc}x/;s/\$/\t$r/" >>"$TMP/scale"
+  done
+  r=$((r + 1))
+done
+for sc in 1 10 100; do
+  awk -F'\t' -v OFS='\t' -v want="scale-${sc}x" '
+    $1 != want {next}
+    $2 == "FAILED" {failed = $0; next}
+    {n++; ns[n] = $6; line[n] = $0; w = $8 + 0; if (n == 1 || w < lo) lo = w; if (n == 1 || w > hi) hi = w}
+    END {
+      if (failed != "") {print failed; exit}
+      for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (ns[j] < ns[i]) {t = ns[i]; ns[i] = ns[j]; ns[j] = t; t = line[i]; line[i] = line[j]; line[j] = t}
+      split(line[int((n + 1) / 2)], f, "\t")
+      f[5] = n; f[9] = sprintf("%.4g", lo); f[10] = sprintf("%.4g", hi)
+      out = f[1]; for (k = 2; k <= 13; k++) out = out OFS f[k]; print out
+    }' "$TMP/scale" >>"$TMP/rows"
+done
+PAIRED=$(awk -F'\t' '$2 != "FAILED" {ns[$1, $14] = $6; if ($1 == "scale-1x") r[++n] = $14}
+  END {m = 0; for (i = 1; i <= n; i++) if (ns["scale-100x", r[i]] > 0) q[++m] = ns["scale-100x", r[i]] / ns["scale-1x", r[i]]
+       for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (q[j] < q[i]) {t = q[i]; q[i] = q[j]; q[j] = t}
+       if (m) printf "%.2f (rounds:", m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2
+       for (i = 1; i <= m; i++) printf " %.2f", q[i]; if (m) printf ")"}' "$TMP/scale")
 
 LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
 if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
@@ -84,7 +115,7 @@ printf '  running %-22s\n' streams >&2
     {printf "  %-20s %7s %6s %7s %4s %9s %10s %10s %10s..%-10s %7s %6s %s\n", $1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13}' \
     "$TMP/rows"
   echo
-  awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" '
+  awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" -v paired="$PAIRED" '
     $1 == "parity" { p = $7; pw = $8 } $1 == "parity-full" { full = $6 }
     $1 == "parity-coulomb" { cou = $6 } $1 == "parity-frictionless" { fr = $6 } $1 == "parity-noobs" { no = $6 }
     $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
@@ -94,7 +125,7 @@ printf '  running %-22s\n' streams >&2
         printf "  vlayer / LAMMPS on lammps-parity, 1 core: %.2f by CPU time, %.2f by wall time\n", p / lc, pw / lr
       } else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
       if (full > 0) printf "  skipping: no observables / full = %.2f; kernels against history (no observables): coulomb %.2f, frictionless %.2f (cost per particle-step)\n", no / full, cou / no, fr / no
-      if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x): 10x %.2f, 100x %.2f (bound 1.5)\n", s10 / s1, s100 / s1
+      if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x): 10x %.2f, 100x %.2f (bound 1.5); paired by round, 100x: %s\n", s10 / s1, s100 / s1, paired
       if (n100 > 0) printf "  memory at 100x: peak RSS %.0f bytes per particle (bound 1024)\n", rss100 * 1048576 / n100
     }' "$TMP/rows"
   awk -F'\t' '$2 == "FAILED" {print "  threads: FAILED " $3; next}
