@@ -568,11 +568,11 @@ void vl__obs_power(vl_world *w)
     vl__plate(w, w->step, &zb, &vzb);
     double p[ENERGY_CLASSES] = { 0.0 }; /* [W] */
     double q = 0.0;                     /* sum |F|^2/m + |T|^2/I [N^2/kg] */
-    /* A sphere that touched nothing this step and is not dragged carries
-     * gravity alone: its plate, contact and drag terms are exactly zero and
-     * its |F|^2/m is its species' (m g)^2/m, written as the loop below
-     * forms it, so skipping it keeps every sum bit for bit. The kernels
-     * mark the others in contact_mark (vl__forces_reset clears them). */
+    /* A sphere the force pass did not mark (no plate, no contact, no drag:
+     * contact_mark, cleared by vl__forces_reset) carries gravity alone: its
+     * plate, contact and drag terms are exactly zero and its |F|^2/m is its
+     * species' (m g)^2/m, written as the loop below forms it, so skipping it
+     * keeps every sum bit for bit. */
     double q_free[VL_MAX_SPECIES];
     for (int k = 0; k < w->n_species; k++) {
         const double fz = -w->species_mass[k] * g, inv_m = 1.0 / w->species_mass[k];
@@ -580,12 +580,12 @@ void vl__obs_power(vl_world *w)
     }
     const uint8_t *mark = a->contact_mark;
     for (size_t i = 0; i < w->n; i++) {
-        const bool dragged =
-            ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag;
-        if (!mark[i] && !dragged) {
+        if (!mark[i]) {
             q += q_free[a->species[i]];
             continue;
         }
+        const bool dragged =
+            ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag;
         const double *bo = body + 6 * i;
         const double s = h * a->inv_mass[i];
         const double vx = a->vx[i] + s * a->fx[i], vy = a->vy[i] + s * a->fy[i],
