@@ -188,6 +188,10 @@ uint64_t vl__obs_hash(const vl_world *w, uint64_t h);
  * of each force class at the full-step velocities v + dt/2 f/m. */
 double *vl__obs_body(vl_world *w);
 void vl__obs_power(vl_world *w);
+/* The last vl__obs_power's sums (for tests): dt/2 times each class's power
+ * [J] (pairs, plates relative to their motion, drive, drag) and
+ * dt^2/8 sum |F|^2/m + |T|^2/I [J]. */
+void vl__obs_power_sums(const vl_world *w, double half_J[4], double *q_J);
 /* Adds the pair counts of projected distances (minimum image, points inside
  * the box) into hist[k], bin k = [k bin, (k+1) bin); same: a and b are one set. */
 void vl__gr_count(const double *xa, const double *ya, size_t na, const double *xb,

@@ -620,6 +620,13 @@ void vl__obs_power(vl_world *w)
     H->q_J = 0.5 * h * h * q; /* dt^2/8 */
 }
 
+void vl__obs_power_sums(const vl_world *w, double half_J[4], double *q_J)
+{
+    const obs_head *H = head(w);
+    for (int c = 0; c < ENERGY_CLASSES; c++) half_J[c] = H->half_J[c];
+    *q_J = H->q_J;
+}
+
 /* ------------------------------------------------------------------ pulls */
 
 static bool layout_of(const vl_world *w, obs_layout *L)

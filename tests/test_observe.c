@@ -408,39 +408,72 @@ static void test_elastic_layer_energy_error_is_second_order(void **state)
     assert_true(ra / rb > 3.0 && ra / rb < 5.3);
 }
 
-/* The energy balance takes the full terms only of spheres the kernels marked
- * as touching something (and of dragged ones); every other sphere adds its
- * species' |F|^2/m. A world whose spheres are all marked before each step
- * takes the full terms everywhere: both must give the same bits. */
+/* The energy balance takes the full terms only of spheres the force pass
+ * marked (a plate, a contact, the drag); every other sphere adds its
+ * species' |F|^2/m. Here every sphere's full terms are formed after each
+ * step (the closing kick leaves the full-step velocities v_n the balance
+ * used, and the body forces are still in the scratch): the sums must be the
+ * same to the bit. */
+static void full_power_sums(const vl_world *w, double half[4], double *q_J)
+{
+    const vl_arrays *a = &w->a;
+    const double h = 0.5 * w->dt, g = w->gravity;
+    const double drag = w->param[VL_PARAM_DRAG_FORCE];
+    const int64_t ndrag = drag != 0.0 ? w->scene.measure.drag_count : 0;
+    const double *body = w->a.scratch;
+    double zb, vzb;
+    vl__plate(w, w->step, &zb, &vzb);
+    double p[4] = { 0.0, 0.0, 0.0, 0.0 }, q = 0.0; /* pairs, plates relative, drive, drag */
+    for (size_t i = 0; i < w->n; i++) {
+        const double *bo = body + 6 * i;
+        const double vx = a->vx[i], vy = a->vy[i], vz = a->vz[i];
+        const double fd =
+            ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag
+                ? drag : 0.0;
+        const double px = bo[0] - fd, py = bo[1], pz = bo[2] + a->mass[i] * g;
+        double pp = px * vx + py * vy + pz * vz;
+        double pc = (a->fx[i] - bo[0]) * vx + (a->fy[i] - bo[1]) * vy + (a->fz[i] - bo[2]) * vz;
+        q += (a->fx[i] * a->fx[i] + a->fy[i] * a->fy[i] + a->fz[i] * a->fz[i]) * a->inv_mass[i];
+        const double wx = a->wx[i], wy = a->wy[i], wz = a->wz[i];
+        pp += bo[3] * wx + bo[4] * wy + bo[5] * wz;
+        pc += (a->tx[i] - bo[3]) * wx + (a->ty[i] - bo[4]) * wy + (a->tz[i] - bo[5]) * wz;
+        q += (a->tx[i] * a->tx[i] + a->ty[i] * a->ty[i] + a->tz[i] * a->tz[i]) * a->inv_inertia[i];
+        p[2] += pz * vzb;
+        p[1] += pp - pz * vzb;
+        p[0] += pc;
+        p[3] += fd * vx;
+    }
+    for (int c = 0; c < 4; c++) half[c] = h * p[c];
+    *q_J = 0.5 * h * h * q;
+}
+
 static void test_energy_shortcut_for_free_spheres_keeps_every_bit(void **state)
 {
     (void)state;
     vl_scene s = vt_scene_counts(12, 120);
     s.lx_m = s.ly_m = 0.04;
     s.measure.energy = 1;
-    s.measure.sample_every = 10;
+    s.measure.sample_every = 1000000; /* no sample: the scratch keeps the body forces */
     s.measure.drag_count = 2;
     s.measure.drag_force_N = 1e-4;
     s.initial_speed_m_s = 0.2;
-    s.warmup_s = 0.0;
-    vt_world a = vt_world_must(&s), b = vt_world_must(&s);
-    uint64_t contacts = 0;
+    vt_world t = vt_world_must(&s);
+    assert_non_null(t.w->a.tx);
+    uint64_t contacts = 0, plate_steps = 0;
     for (int k = 0; k < 3000; k++) {
-        memset(b.w->a.contact_mark, 1, b.w->n);
-        assert_int_equal(vl_world_step(a.w, 1), VL_OK);
-        assert_int_equal(vl_world_step(b.w, 1), VL_OK);
-        contacts += vl_world_counters(a.w).contacts;
+        assert_int_equal(vl_world_step(t.w, 1), VL_OK);
+        contacts += vl_world_counters(t.w).contacts;
+        double half[4], q, ref[4], q_ref;
+        vl__obs_power_sums(t.w, half, &q);
+        full_power_sums(t.w, ref, &q_ref);
+        plate_steps += ref[1] != 0.0;
+        assert_memory_equal(half, ref, sizeof half);
+        assert_memory_equal(&q, &q_ref, sizeof q);
     }
-    vl_obs_energy ea, eb;
-    assert_int_equal(vl_obs_get_energy(a.w, &ea), VL_OK);
-    assert_int_equal(vl_obs_get_energy(b.w, &eb), VL_OK);
-    printf("  %llu sphere contacts over the run; dissipated %.6g J, residual %.3g J\n",
-           (unsigned long long)contacts, ea.dissipated_J, ea.residual_J);
-    assert_true(contacts > 0 && ea.dissipated_J > 0.0);
-    assert_memory_equal(&ea, &eb, sizeof ea);
-    assert_true(vl_world_hash(a.w) == vl_world_hash(b.w));
-    vt_world_free(&a);
-    vt_world_free(&b);
+    printf("  3000 steps, %llu sphere contacts, %llu steps with plate work: the same bits\n",
+           (unsigned long long)contacts, (unsigned long long)plate_steps);
+    assert_true(contacts > 0 && plate_steps > 0);
+    vt_world_free(&t);
 }
 
 /* The series keeps its capacity by dropping every other row: times stay
