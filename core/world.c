@@ -535,8 +535,17 @@ static void kick_range(vl_world *w, bool spin, size_t b, size_t e)
 
 static void kick(vl_world *w, bool spin) { kick_range(w, spin, 0, w->n); }
 
-/* The opening half kick, after the previous step's closing one when
- * `closing` (the same two roundings as two passes, so the same bits), and,
+/* One component's opening half kick v + s f, after the previous step's
+ * closing one when `closing` (the same two roundings as two passes, so the
+ * same bits). */
+static inline __attribute__((always_inline)) double
+kick_open(double v, double s, double f, const bool closing)
+{
+    if (closing) v += s * f;
+    return v + s * f;
+}
+
+/* The opening half kick of three components (kick_open) and,
  * given p, the prediction p = v(t+dt/2) + dt/2 a(t) of v(t+dt) from the same
  * forces. */
 static inline __attribute__((always_inline)) void
@@ -547,9 +556,8 @@ kick3_open(size_t n, double h, double *restrict vx, double *restrict vy, double 
 {
     for (size_t i = 0; i < n; i++) {
         double s = h * inv_m[i];
-        double ux = vx[i], uy = vy[i], uz = vz[i];
-        if (closing) { ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i]; }
-        ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i];
+        double ux = kick_open(vx[i], s, fx[i], closing), uy = kick_open(vy[i], s, fy[i], closing),
+               uz = kick_open(vz[i], s, fz[i], closing);
         vx[i] = ux; vy[i] = uy; vz[i] = uz;
         if (predict) { px[i] = ux + s * fx[i]; py[i] = uy + s * fy[i]; pz[i] = uz + s * fz[i]; }
     }
@@ -580,16 +588,13 @@ kick6_open(size_t n, double h, double *restrict vx, double *restrict vy, double 
            const double *restrict tz, const double *restrict inv_i, const bool closing)
 {
     for (size_t i = 0; i < n; i++) {
-        double s = h * inv_m[i];
-        double ux = vx[i], uy = vy[i], uz = vz[i];
-        if (closing) { ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i]; }
-        ux += s * fx[i]; uy += s * fy[i]; uz += s * fz[i];
-        vx[i] = ux; vy[i] = uy; vz[i] = uz;
-        double q = h * inv_i[i];
-        double ox = wx[i], oy = wy[i], oz = wz[i];
-        if (closing) { ox += q * tx[i]; oy += q * ty[i]; oz += q * tz[i]; }
-        ox += q * tx[i]; oy += q * ty[i]; oz += q * tz[i];
-        wx[i] = ox; wy[i] = oy; wz[i] = oz;
+        const double s = h * inv_m[i], q = h * inv_i[i];
+        vx[i] = kick_open(vx[i], s, fx[i], closing);
+        vy[i] = kick_open(vy[i], s, fy[i], closing);
+        vz[i] = kick_open(vz[i], s, fz[i], closing);
+        wx[i] = kick_open(wx[i], q, tx[i], closing);
+        wy[i] = kick_open(wy[i], q, ty[i], closing);
+        wz[i] = kick_open(wz[i], q, tz[i], closing);
     }
 }
 
