@@ -330,6 +330,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
         const int si = a->species[i];
         const double ri = w->species_radius[si];
         double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+        bool touched = false;
         for (uint32_t p = pb; p < pe; p++) {
             const uint32_t j = a->pair_j[p];
             pair_out o;
@@ -347,6 +348,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
                 xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
                 a->pair_touch[p] = 1;
             }
+            touched = true;
             a->contact_mark[i] = a->contact_mark[j] = 1;
             const double rj = w->species_radius[a->species[j]];
             if (FRIC != FRIC_NONE) {
@@ -365,6 +367,10 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
                 }
             }
         }
+        /* a row that touches nothing would add +0, which changes no force (a
+           sum is -0 only if both terms are, and the reset writes +0): most rows
+           in a dilute layer, whose six force lines are then not written */
+        if (!touched) continue;
         a->fx[i] += fxi; a->fy[i] += fyi; a->fz[i] += fzi;
         if (FRIC != FRIC_NONE) { a->tx[i] += txi; a->ty[i] += tyi; a->tz[i] += tzi; }
     }

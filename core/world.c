@@ -316,6 +316,12 @@ static size_t place_lattice(placer *pl, double r, int k, size_t want)
     return got;
 }
 
+/* v + 0.0: -0 becomes +0, every other value stays. The kicks add +0 to the
+ * velocity and spin of a sphere that touches nothing, which is the identity
+ * on everything but -0; a sum is -0 only when both terms are, so a state
+ * that starts free of -0 stays so, and kick_drift_free may skip the +0. */
+static double canonical_zero(double v) { return v + 0.0; }
+
 static vl_code place(vl_world *w, vl_status *st)
 {
     vl_arrays *a = &w->a;
@@ -466,9 +472,9 @@ vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *s
         a->inv_inertia[i] = 1.0 / (0.4 * m * r * r);
         if (s->initial_speed_m_s > 0.0) {
             double sd = s->initial_speed_m_s / sqrt(3.0); /* per component */
-            a->vx[i] = sd * vl__rng_normal(w->rng);
-            a->vy[i] = sd * vl__rng_normal(w->rng);
-            a->vz[i] = sd * vl__rng_normal(w->rng);
+            a->vx[i] = canonical_zero(sd * vl__rng_normal(w->rng));
+            a->vy[i] = canonical_zero(sd * vl__rng_normal(w->rng));
+            a->vz[i] = canonical_zero(sd * vl__rng_normal(w->rng));
         }
     }
     w->drag_id_base = UINT32_MAX;
@@ -621,9 +627,88 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double *r
     return (fast != 0.0) | ((moved != 0.0) << 1);
 }
 
+/* Kick and drift of spheres that the last force pass left with gravity
+ * alone (unmarked): f = (0, 0, fz) and no torque, so the kicks add +0 to
+ * vx, vy and the spin, which leaves them as they are (no velocity or spin is
+ * ever -0: see canonical_zero), and only vz moves. The same arithmetic as
+ * kick6_open/kick3_open then drift3 for those spheres, so the same bits,
+ * from about half the memory traffic: f, the torque, the spin and the
+ * inverse inertia are not read, and vx, vy, the spin not written. */
+static inline __attribute__((always_inline)) int
+kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2,
+                double *restrict x, double *restrict y, double *restrict z,
+                const double *restrict vx, const double *restrict vy, double *restrict vz,
+                const double *restrict fz, const double *restrict inv_m,
+                const double *restrict x0, const double *restrict y0,
+                const double *restrict z0, const bool closing)
+{
+    double fast = 0.0, moved = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        const double uz = kick_open(vz[i], h * inv_m[i], fz[i], closing);
+        vz[i] = uz;
+        double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
+        fast += dx * dx + dy * dy + dz * dz <= lim2 ? 0.0 : 1.0;
+        double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
+        x[i] = nx;
+        y[i] = ny;
+        z[i] = nz;
+        double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
+        moved += ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : 0.0;
+    }
+    return (fast != 0.0) | ((moved != 0.0) << 1);
+}
+
+/* Spheres per block of the free-sphere test: one cache line of doubles, and
+ * one 8-byte word of contact_mark. */
+#define FREE_BLOCK 8
+
+/* True when none of the FREE_BLOCK spheres from `mark` is marked. */
+static inline bool block_free(const uint8_t *mark)
+{
+    uint64_t word;
+    memcpy(&word, mark, sizeof word);
+    return word == 0;
+}
+
+static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e);
+
 /* Opening half kick (with `closing`, also the previous step's closing half
- * kick) and drift by dt of spheres [b, e). Returns drift3's flags. */
+ * kick) and drift by dt of spheres [b, e). Returns drift3's flags. Without
+ * predictions, runs of unmarked blocks take kick_drift_free (in a dilute
+ * layer almost all of them: lammps-parity has 1 % of its blocks marked). */
 static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size_t e)
+{
+    vl_arrays *a = &w->a;
+    if (a->px != NULL) return kick_drift_full(w, spin, closing, b, e);
+    const double h = 0.5 * w->dt, lim2 = w->step_limit * w->step_limit,
+                 half_skin2 = 0.25 * w->skin * w->skin;
+    int flags = 0;
+    size_t i = b;
+    while (i < e) {
+        size_t j = i;
+        while (j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])) j += FREE_BLOCK;
+        if (j > i) {
+#define FREE(closing)                                                                        \
+    kick_drift_free(j - i, h, w->dt, lim2, half_skin2, a->x + i, a->y + i, a->z + i, a->vx + i, \
+                    a->vy + i, a->vz + i, a->fz + i, a->inv_mass + i, a->x0 + i, a->y0 + i,      \
+                    a->z0 + i, closing)
+            flags |= closing ? FREE(true) : FREE(false);
+#undef FREE
+            i = j;
+        }
+        /* then marked blocks up to the next free one (or the end) */
+        while (j < e && !(j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])))
+            j = j + FREE_BLOCK < e ? j + FREE_BLOCK : e;
+        if (j > i) {
+            flags |= kick_drift_full(w, spin, closing, i, j);
+            i = j;
+        }
+    }
+    return flags;
+}
+
+/* kick_drift_range for every sphere of [b, e), marked or not. */
+static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
     const double h = 0.5 * w->dt;
@@ -916,8 +1001,16 @@ vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double p[3], const
     for (size_t i = 0; i < w->n; i++) {
         if (a->id[i] != id) continue;
         if (p) { a->x[i] = p[0]; a->y[i] = p[1]; a->z[i] = p[2]; }
-        if (v) { a->vx[i] = v[0]; a->vy[i] = v[1]; a->vz[i] = v[2]; }
-        if (om) { a->wx[i] = om[0]; a->wy[i] = om[1]; a->wz[i] = om[2]; }
+        if (v) {
+            a->vx[i] = canonical_zero(v[0]);
+            a->vy[i] = canonical_zero(v[1]);
+            a->vz[i] = canonical_zero(v[2]);
+        }
+        if (om) {
+            a->wx[i] = canonical_zero(om[0]);
+            a->wy[i] = canonical_zero(om[1]);
+            a->wz[i] = canonical_zero(om[2]);
+        }
         if (a->plate_xi) {
             memset(&a->plate_xi[6 * i], 0, 6 * sizeof(double));
             a->plate_touch[i] = 0;
