@@ -81,7 +81,7 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
     vl_arrays *a = &w->a;
     const vl_law *l = &w->wall[a->species[i]];
     const double nz = plate == VL_PLATE_BOTTOM ? 1.0 : -1.0;
-    const double r = a->radius[i];
+    const double r = w->species_radius[a->species[i]];
     if (delta > l->delta_max)
         vl__fail_in(w, VL_PASS_PLATES, VL_ERR_NUMERIC, i, -1, "plate overlap", delta,
                     l->delta_max);
@@ -134,6 +134,31 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
     }
 }
 
+/* Spheres per block of the plate pass's skip test. */
+#define PLATE_BLOCK 8
+
+/* True when none of the PLATE_BLOCK spheres from i can touch a plate (every
+ * centre at least the largest radius from both; then r - (z - zb) <= 0
+ * exactly, as the contact test computes it) and, with history, none holds a
+ * plate spring to clear. A NaN z fails the test and takes the full path. */
+ALWAYS_INLINE bool plates_clear(const vl_arrays *a, size_t i, double zb, double zt,
+                                const double r_of[2], const int FRIC)
+{
+    if (FRIC == FRIC_HISTORY) {
+        uint64_t word;
+        memcpy(&word, &a->plate_touch[i], sizeof word);
+        if (word != 0) return false;
+    }
+    const double *z = a->z + i;
+    const uint8_t *sp = a->species + i;
+    long clear = 1;
+    for (int k = 0; k < PLATE_BLOCK; k++) {
+        const double r = sp[k] ? r_of[1] : r_of[0];
+        clear &= (z[k] - zb >= r) & (zt - z[k] >= r);
+    }
+    return clear;
+}
+
 /* Gravity, drag and plates for spheres [b, e): sets f and the torque. */
 ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, const bool PRED,
                                const bool EDGE, const bool acc)
@@ -150,9 +175,27 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
     /* energy balance: gravity + drag + plates per sphere, for the work sums
      * at full-step velocities after the forces (vl__obs_power) */
     double *body = acc ? vl__obs_body(w) : NULL;
+    /* blocks of spheres that can touch no plate and hold no plate spring are
+       skipped whole, from a test on z alone (only without drag and energy
+       sums, which visit every sphere) */
+    const bool skip = !acc && ndrag == 0;
+    /* the test's radius of species 0 and of the others (exact for two species,
+       the largest for more) */
+    double r_of[2] = { w->species_radius[0], 0.0 };
+    for (int k = 1; k < w->n_species; k++)
+        if (w->species_radius[k] > r_of[1]) r_of[1] = w->species_radius[k];
+    if (w->n_species > 2 && r_of[0] < r_of[1]) r_of[0] = r_of[1];
+    size_t full_until = b; /* the block test failed: spheres before this go one by one */
     for (size_t i = b; i < e; i++) {
+        if (skip && i >= full_until && i + PLATE_BLOCK <= e) {
+            if (plates_clear(a, i, zb, zt, r_of, FRIC)) {
+                i += PLATE_BLOCK - 1;
+                continue;
+            }
+            full_until = i + PLATE_BLOCK;
+        }
         /* f and the torque hold gravity alone here (vl__forces_reset) */
-        const double z = a->z[i], r = a->radius[i];
+        const double z = a->z[i], r = w->species_radius[a->species[i]];
         const double db = r - (z - zb), dt_ = r - (zt - z);
         if (db > 0.0 || dt_ > 0.0) /* j's owner may mark it at the same time: both write 1 */
             __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
