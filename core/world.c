@@ -612,17 +612,19 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double *r
                   const double *restrict x0, const double *restrict y0,
                   const double *restrict z0)
 {
-    /* counts kept as doubles (exact below 2^53): that form vectorises */
+    /* flags kept as selects between doubles: that form vectorises (gcc 12
+     * leaves an integer OR scalar) and, unlike a count, carries no chain of
+     * in-order floating-point additions from one sphere to the next */
     double fast = 0.0, moved = 0.0;
     for (size_t i = 0; i < n; i++) {
         double dx = dt * vx[i], dy = dt * vy[i], dz = dt * vz[i];
-        fast += dx * dx + dy * dy + dz * dz <= lim2 ? 0.0 : 1.0; /* NaN counts too */
+        fast = dx * dx + dy * dy + dz * dz <= lim2 ? fast : 1.0; /* NaN counts too */
         double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
         x[i] = nx;
         y[i] = ny;
         z[i] = nz;
         double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
-        moved += ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : 0.0;
+        moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
     }
     return (fast != 0.0) | ((moved != 0.0) << 1);
 }
@@ -647,13 +649,13 @@ kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2,
         const double uz = kick_open(vz[i], h * inv_m[i], fz[i], closing);
         vz[i] = uz;
         double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
-        fast += dx * dx + dy * dy + dz * dz <= lim2 ? 0.0 : 1.0;
+        fast = dx * dx + dy * dy + dz * dz <= lim2 ? fast : 1.0;
         double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
         x[i] = nx;
         y[i] = ny;
         z[i] = nz;
         double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
-        moved += ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : 0.0;
+        moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
     }
     return (fast != 0.0) | ((moved != 0.0) << 1);
 }
