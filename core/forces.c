@@ -248,8 +248,9 @@ ALWAYS_INLINE bool pair_eval(const vl_world *w, size_t i, uint32_t j, uint32_t p
                              const int FRIC, const bool PRED, const bool EDGE, pair_out *o)
 {
     const vl_arrays *a = &w->a;
-    const double dx = (a->x[j] - a->x[i]) + (double)a->pair_sx[p] * w->lx;
-    const double dy = (a->y[j] - a->y[i]) + (double)a->pair_sy[p] * w->ly;
+    const int flags = a->pair_flags[p], shift_x = (flags & 3) - 1, shift_y = ((flags >> 2) & 3) - 1;
+    const double dx = (a->x[j] - a->x[i]) + (double)shift_x * w->lx;
+    const double dy = (a->y[j] - a->y[i]) + (double)shift_y * w->ly;
     const double dz = a->z[j] - a->z[i];
     /* radii by species: one byte per sphere to fetch, not eight (the pass is
      * mostly this distance test, and memory-bound in large boxes) */
@@ -357,65 +358,73 @@ ALWAYS_INLINE void pair_health(vl_world *w, size_t i, uint32_t j, const pair_out
     if (ratio > *worst) *worst = ratio;
 }
 
-/* Serial: the half list, scattering to j. */
+/* Serial: the half list, scattering to j; sphere i's sum over its row is
+ * added to it once the row is done (later rows only add to spheres above
+ * their own, so adding it when the next touching pair of another row comes,
+ * or at the end, gives the same bits). The loop runs over the pairs, not the
+ * rows: most rows are empty or touch nothing, and a branch per row on its
+ * length defeats the prediction that keeps many misses in flight in a
+ * large box. */
 ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, const bool EDGE,
                                 const bool acc)
 {
     vl_arrays *a = &w->a;
-    const size_t n = w->n;
+    const size_t np = w->n_pairs;
     const vsrc vd = damping_velocities(a, FRIC, PRED);
     uint64_t contacts = 0;
     double worst = w->counters.max_overlap_ratio;
     double elastic = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
-        if (pb == pe) continue;
+    /* the row being summed: none yet */
+    size_t row = SIZE_MAX;
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+    for (size_t p = 0; p < np; p++) {
+        const uint32_t j = a->pair_j[p];
+        const size_t i = a->pair_i[p];
+        pair_out o;
+        if (!pair_eval(w, i, j, (uint32_t)p, &vd, FRIC, PRED, EDGE, &o)) {
+            if (FRIC == FRIC_HISTORY && (a->pair_flags[p] & VL_PAIR_TOUCH)) {
+                double *xi = &a->pair_xi[3 * p];
+                xi[0] = xi[1] = xi[2] = 0.0;
+                a->pair_flags[p] &= (uint8_t)~VL_PAIR_TOUCH;
+            }
+            continue;
+        }
+        if (i != row) {
+            if (row != SIZE_MAX) {
+                a->fx[row] += fxi; a->fy[row] += fyi; a->fz[row] += fzi;
+                if (FRIC != FRIC_NONE) { a->tx[row] += txi; a->ty[row] += tyi; a->tz[row] += tzi; }
+            }
+            row = i;
+            fxi = fyi = fzi = txi = tyi = tzi = 0.0;
+        }
+        pair_health(w, i, j, &o, &contacts, &worst);
+        if (FRIC == FRIC_HISTORY) {
+            double *xi = &a->pair_xi[3 * p];
+            xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
+            a->pair_flags[p] |= VL_PAIR_TOUCH;
+        }
+        a->contact_mark[i] = a->contact_mark[j] = 1;
         const int si = a->species[i];
-        const double ri = w->species_radius[si];
-        double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-        bool touched = false;
-        for (uint32_t p = pb; p < pe; p++) {
-            const uint32_t j = a->pair_j[p];
-            pair_out o;
-            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) {
-                if (FRIC == FRIC_HISTORY && a->pair_touch[p]) {
-                    double *xi = &a->pair_xi[3 * (size_t)p];
-                    xi[0] = xi[1] = xi[2] = 0.0;
-                    a->pair_touch[p] = 0;
-                }
-                continue;
-            }
-            pair_health(w, i, j, &o, &contacts, &worst);
+        const double ri = w->species_radius[si], rj = w->species_radius[a->species[j]];
+        if (FRIC != FRIC_NONE) {
+            txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2];
+            a->tx[j] -= rj * o.c[0]; a->ty[j] -= rj * o.c[1]; a->tz[j] -= rj * o.c[2];
+        }
+        fxi -= o.f[0]; fyi -= o.f[1]; fzi -= o.f[2];
+        a->fx[j] += o.f[0]; a->fy[j] += o.f[1]; a->fz[j] += o.f[2];
+        if (acc) {
+            const vl_law *l = o.law;
+            w->virial[si][a->species[j]] += o.dx * o.f[0] + o.dy * o.f[1];
+            elastic += 0.5 * l->k_n * o.delta * o.delta;
             if (FRIC == FRIC_HISTORY) {
-                double *xi = &a->pair_xi[3 * (size_t)p];
-                xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
-                a->pair_touch[p] = 1;
-            }
-            touched = true;
-            a->contact_mark[i] = a->contact_mark[j] = 1;
-            const double rj = w->species_radius[a->species[j]];
-            if (FRIC != FRIC_NONE) {
-                txi -= ri * o.c[0]; tyi -= ri * o.c[1]; tzi -= ri * o.c[2];
-                a->tx[j] -= rj * o.c[0]; a->ty[j] -= rj * o.c[1]; a->tz[j] -= rj * o.c[2];
-            }
-            fxi -= o.f[0]; fyi -= o.f[1]; fzi -= o.f[2];
-            a->fx[j] += o.f[0]; a->fy[j] += o.f[1]; a->fz[j] += o.f[2];
-            if (acc) {
-                const vl_law *l = o.law;
-                w->virial[si][a->species[j]] += o.dx * o.f[0] + o.dy * o.f[1];
-                elastic += 0.5 * l->k_n * o.delta * o.delta;
-                if (FRIC == FRIC_HISTORY) {
-                    const double *xi = o.xi_new;
-                    elastic += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
-                }
+                const double *xi = o.xi_new;
+                elastic += 0.5 * l->k_t * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
             }
         }
-        /* a row that touches nothing would add +0, which changes no force (a
-           sum is -0 only if both terms are, and the reset writes +0): most rows
-           in a dilute layer, whose six force lines are then not written */
-        if (!touched) continue;
-        a->fx[i] += fxi; a->fy[i] += fyi; a->fz[i] += fzi;
-        if (FRIC != FRIC_NONE) { a->tx[i] += txi; a->ty[i] += tyi; a->tz[i] += tzi; }
+    }
+    if (row != SIZE_MAX) {
+        a->fx[row] += fxi; a->fy[row] += fyi; a->fz[row] += fzi;
+        if (FRIC != FRIC_NONE) { a->tx[row] += txi; a->ty[row] += tyi; a->tz[row] += tzi; }
     }
     if (acc) w->elastic_J += elastic;
     w->counters.contacts = contacts;
@@ -430,43 +439,44 @@ ALWAYS_INLINE uint64_t pairs_rows(vl_world *w, size_t b, size_t e, const int FRI
     vl_arrays *a = &w->a;
     const vsrc vd = damping_velocities(a, FRIC, PRED);
     uint64_t contacts = 0;
-    for (size_t i = b; i < e; i++)
-        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
-            const uint32_t j = a->pair_j[p];
-            pair_out o;
-            if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) {
-                a->contact_slot[p] = UINT32_MAX;
-                if (FRIC == FRIC_HISTORY && a->pair_touch[p]) {
-                    double *xi = &a->pair_xi[3 * (size_t)p];
-                    xi[0] = xi[1] = xi[2] = 0.0;
-                    a->pair_touch[p] = 0;
-                }
-                continue;
-            }
-            pair_health(w, i, j, &o, &contacts, worst);
-            if (FRIC == FRIC_HISTORY) {
+    /* flat over the rows' pairs, as in pairs_serial */
+    for (uint32_t p = a->pair_first[b], pe = a->pair_first[e]; p < pe; p++) {
+        const size_t i = a->pair_i[p];
+        const uint32_t j = a->pair_j[p];
+        pair_out o;
+        if (!pair_eval(w, i, j, p, &vd, FRIC, PRED, EDGE, &o)) {
+            a->contact_slot[p] = UINT32_MAX;
+            if (FRIC == FRIC_HISTORY && (a->pair_flags[p] & VL_PAIR_TOUCH)) {
                 double *xi = &a->pair_xi[3 * (size_t)p];
-                xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
-                a->pair_touch[p] = 1;
+                xi[0] = xi[1] = xi[2] = 0.0;
+                a->pair_flags[p] &= (uint8_t)~VL_PAIR_TOUCH;
             }
-            uint32_t slot;
-#pragma omp atomic capture
-            slot = w->n_contact_slots++;
-            if (slot >= w->contact_cap) {
-                vl__fail_in(w, VL_PASS_PAIRS, VL_ERR_OVERFLOW, i, j,
-                            "contact table (raise numerics.pair_capacity)", (double)slot,
-                            (double)w->contact_cap);
-                a->contact_slot[p] = UINT32_MAX;
-                continue;
-            }
-            double *c = &a->contact_f[6 * (size_t)slot];
-            c[0] = o.f[0]; c[1] = o.f[1]; c[2] = o.f[2];
-            if (FRIC != FRIC_NONE) { c[3] = o.c[0]; c[4] = o.c[1]; c[5] = o.c[2]; }
-            a->contact_slot[p] = slot;
-            /* j may be another thread's: both write the same 1 */
-            __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
-            __atomic_store_n(&a->contact_mark[j], 1, __ATOMIC_RELAXED);
+            continue;
         }
+        pair_health(w, i, j, &o, &contacts, worst);
+        if (FRIC == FRIC_HISTORY) {
+            double *xi = &a->pair_xi[3 * (size_t)p];
+            xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
+            a->pair_flags[p] |= VL_PAIR_TOUCH;
+        }
+        uint32_t slot;
+#pragma omp atomic capture
+        slot = w->n_contact_slots++;
+        if (slot >= w->contact_cap) {
+            vl__fail_in(w, VL_PASS_PAIRS, VL_ERR_OVERFLOW, i, j,
+                        "contact table (raise numerics.pair_capacity)", (double)slot,
+                        (double)w->contact_cap);
+            a->contact_slot[p] = UINT32_MAX;
+            continue;
+        }
+        double *c = &a->contact_f[6 * (size_t)slot];
+        c[0] = o.f[0]; c[1] = o.f[1]; c[2] = o.f[2];
+        if (FRIC != FRIC_NONE) { c[3] = o.c[0]; c[4] = o.c[1]; c[5] = o.c[2]; }
+        a->contact_slot[p] = slot;
+        /* j may be another thread's: both write the same 1 */
+        __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
+        __atomic_store_n(&a->contact_mark[j], 1, __ATOMIC_RELAXED);
+    }
     return contacts;
 }
 

@@ -26,6 +26,7 @@
 #define VL_SPIN_BEFORE_YIELD 20000  /* threaded step: barrier spins before yielding the core */
 #define VL_CONTACT_FRACTION 4         /* threaded step: contacts in one step <= pairs / this */
 enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* step passes, in order */
+#define VL_PAIR_TOUCH 16u           /* pair_flags: the pair's spring is nonzero */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
 
@@ -65,9 +66,11 @@ typedef struct vl_arrays {
     /* neighbour list: half list, row i holds partners j > i, ascending */
     uint32_t *pair_first;   /* [n + 1] */
     uint32_t *pair_j;       /* [pair_cap] */
-    int8_t *pair_sx, *pair_sy; /* periodic shift of j, in box lengths */
+    uint32_t *pair_i;       /* [pair_cap] the row of each entry (the pair loop runs flat) */
+    uint8_t *pair_flags;    /* periodic shift of j in box lengths, sx and sy, as
+                               (sx + 1) | (sy + 1) << 2; with history, VL_PAIR_TOUCH while
+                               the pair's spring is nonzero */
     double *pair_xi;        /* history: 3 per pair [m] */
-    uint8_t *pair_touch;    /* history: 1 while the pair's spring is nonzero */
     uint8_t *plate_touch;   /* history: bit 0 bottom, bit 1 top plate spring nonzero */
     /* reverse index: the pairs (k, i), k < i, of sphere i, ascending k */
     uint32_t *rev_first;    /* [n + 1] */

@@ -114,7 +114,7 @@ void vl__rebuild(vl_world *w)
                       rows and their partners ascend, so the list is sorted */
         for (size_t i = 0; i < n && w->n_pairs > 0; i++)
             for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
-                if (!a->pair_touch[p]) continue;
+                if (!(a->pair_flags[p] & VL_PAIR_TOUCH)) continue;
                 const double *x = &a->pair_xi[3 * (size_t)p];
                 if (n_old == w->old_cap) {
                     vl__fail_in(w, VL_PASS_REBUILD, VL_ERR_OVERFLOW, i, a->pair_j[p], "contact history table",
@@ -167,19 +167,19 @@ void vl__rebuild(vl_world *w)
                     size_t k = np++;
                     while (k > row && a->pair_j[k - 1] > j) {
                         a->pair_j[k] = a->pair_j[k - 1];
-                        a->pair_sx[k] = a->pair_sx[k - 1];
-                        a->pair_sy[k] = a->pair_sy[k - 1];
+                        a->pair_flags[k] = a->pair_flags[k - 1];
                         k--;
                     }
                     a->pair_j[k] = j;
-                    a->pair_sx[k] = sx;
-                    a->pair_sy[k] = sy;
+                    a->pair_flags[k] = (uint8_t)((sx + 1) | (sy + 1) << 2);
                 }
             }
         }
     }
     if (full) np = 0;
     for (size_t i = full ? 0 : n; i <= n; i++) a->pair_first[i] = (uint32_t)np;
+    for (size_t i = 0; i < n; i++)
+        for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) a->pair_i[p] = (uint32_t)i;
     w->n_pairs = np;
     if (history) {
         for (size_t i = 0; i < n; i++)
@@ -192,7 +192,7 @@ void vl__rebuild(vl_world *w)
                 double *x = &a->pair_xi[3 * (size_t)p];
                 if (h) { x[0] = sgn * h[0]; x[1] = sgn * h[1]; x[2] = sgn * h[2]; }
                 else { x[0] = x[1] = x[2] = 0.0; }
-                a->pair_touch[p] = h != NULL;
+                if (h) a->pair_flags[p] |= VL_PAIR_TOUCH;
             }
     }
     /* reverse index, filled in row order so each sphere's list ascends */

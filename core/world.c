@@ -107,12 +107,11 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.id, n, uint32_t); TAKE(a.species, n, uint8_t);
     TAKE(a.image_x, n, int32_t); TAKE(a.image_y, n, int32_t);
     TAKE(a.pair_first, n + 1, uint32_t); TAKE(a.pair_j, cap, uint32_t);
-    TAKE(a.pair_sx, cap, int8_t); TAKE(a.pair_sy, cap, int8_t);
+    TAKE(a.pair_i, cap, uint32_t); TAKE(a.pair_flags, cap, uint8_t);
     TAKE(a.rev_first, n + 1, uint32_t);
     TAKE(a.contact_mark, n, uint8_t);
     if (history) {
         TAKE(a.pair_xi, 3 * cap, double);
-        TAKE(a.pair_touch, cap, uint8_t);
         TAKE(a.plate_touch, n, uint8_t);
     }
     TAKE(a.cell_start, ncell + 1, uint32_t); TAKE(a.cell_of, n, uint32_t);
