@@ -178,7 +178,7 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
     /* blocks of spheres that can touch no plate and hold no plate spring are
        skipped whole, from a test on z alone (only without drag and energy
        sums, which visit every sphere) */
-    const bool skip = !acc && ndrag == 0;
+    const bool skip = !acc && ndrag == 0 && !w->shortcuts_off;
     /* the test's radius of species 0 and of the others (exact for two species,
        the largest for more) */
     double r_of[2] = { w->species_radius[0], 0.0 };

@@ -680,7 +680,7 @@ static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_
 static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
-    if (a->px != NULL) return kick_drift_full(w, spin, closing, b, e);
+    if (a->px != NULL || w->shortcuts_off) return kick_drift_full(w, spin, closing, b, e);
     const double h = 0.5 * w->dt, lim2 = w->step_limit * w->step_limit,
                  half_skin2 = 0.25 * w->skin * w->skin;
     int flags = 0;

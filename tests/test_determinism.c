@@ -15,6 +15,7 @@
  * model and the plates vibrating at Gamma = 3.5, started with random
  * velocities so contacts happen from the first steps. */
 #include "helpers.h"
+#include "internal.h"
 
 #define VT_BOX_M 0.040             /* box side [m] */
 #define VT_START_SPEED_M_S 0.5     /* rms initial speed [m/s] */
@@ -24,6 +25,8 @@
 #define VT_GOLDEN_HASH 0x50c322928b1ad135ull /* vl_world_hash after VT_GOLDEN_STEPS, seed 7 */
 #define VT_GOLDEN_STATE 0x0c43769bbfb75bdbull /* trajectory_hash after VT_GOLDEN_STEPS, seed 7 */
 #define VT_GOLDEN_SEED 7
+#define VT_SHORTCUT_CHUNKS 10      /* shortcut test: hashes compared after each chunk */
+#define VT_SHORTCUT_STEPS 1000     /* ... of this many steps */
 
 /* FNV-1a over unwrapped positions, velocities and spins, in id order. */
 static uint64_t trajectory_hash(const vl_world *w)
@@ -156,6 +159,45 @@ static void test_golden_hash_of_small_scene(void **state)
     assert_true(h == VT_GOLDEN_HASH);
 }
 
+/* The step's shortcuts for spheres that touch nothing (kick and drift of
+ * unmarked blocks without their force, torque or spin; plate blocks skipped
+ * on z alone) give the bits of the full computation: a world with them
+ * turned off follows the same trajectory, with spin and without, serial and
+ * on two threads, also after velocities and spins of -0 are set. The scene
+ * uses plain Verlet, the integrator the kick shortcut serves. */
+static void run_with_and_without_shortcuts(vl_scene s)
+{
+    vt_world on = vt_world_must(&s), off = vt_world_must(&s);
+    off.w->shortcuts_off = true;
+    const double minus0[3] = { -0.0, -0.0, -0.0 };
+    for (int k = 0; k < VT_SHORTCUT_CHUNKS; k++) {
+        if (k == VT_SHORTCUT_CHUNKS / 2) /* every sphere at rest, spinless, in zeros of -0 */
+            for (uint32_t id = 0; id < vl_world_particles(on.w).n; id++) {
+                assert_int_equal(vl_world_set_particle(on.w, id, NULL, minus0, minus0), VL_OK);
+                assert_int_equal(vl_world_set_particle(off.w, id, NULL, minus0, minus0), VL_OK);
+            }
+        assert_int_equal(vl_world_step(on.w, VT_SHORTCUT_STEPS), VL_OK);
+        assert_int_equal(vl_world_step(off.w, VT_SHORTCUT_STEPS), VL_OK);
+        assert_true(trajectory_hash(on.w) == trajectory_hash(off.w));
+    }
+    assert_true(vl_world_hash(on.w) == vl_world_hash(off.w));
+    vt_world_free(&on);
+    vt_world_free(&off);
+}
+
+static void test_shortcuts_for_free_spheres_keep_the_bits(void **state)
+{
+    (void)state;
+    vl_scene s = det_scene(11);
+    s.integrator = VL_INTEGRATOR_VERLET;
+    run_with_and_without_shortcuts(s);
+    s.threads = 2;
+    run_with_and_without_shortcuts(s);
+    s.threads = 1;
+    s.friction = s.friction_wall = 0.0; /* no spin arrays */
+    run_with_and_without_shortcuts(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -163,6 +205,7 @@ int main(void)
         cmocka_unit_test(test_hash_independent_of_thread_count),
         cmocka_unit_test(test_snapshot_restore_continue_matches_uninterrupted_run),
         cmocka_unit_test(test_golden_hash_of_small_scene),
+        cmocka_unit_test(test_shortcuts_for_free_spheres_keep_the_bits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
