@@ -198,7 +198,7 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
         const double z = a->z[i], r = w->species_radius[a->species[i]];
         const double db = r - (z - zb), dt_ = r - (zt - z);
         if (db > 0.0 || dt_ > 0.0) /* j's owner may mark it at the same time: both write 1 */
-            __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
+            __atomic_store_n(&a->contact_mark[i], VL_MARK_FORCES, __ATOMIC_RELAXED);
         if (db > 0.0) {
             if (!(z > zb))
                 vl__fail_in(w, VL_PASS_PLATES, VL_ERR_ESCAPE, i, -1, "z below the bottom plate", z,
@@ -221,7 +221,7 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
         }
         if (ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag) {
             a->fx[i] += drag;
-            __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
+            __atomic_store_n(&a->contact_mark[i], VL_MARK_FORCES, __ATOMIC_RELAXED);
         }
         if (acc && body) {
             double *bo = body + 6 * i;
@@ -403,7 +403,7 @@ ALWAYS_INLINE void pairs_serial(vl_world *w, const int FRIC, const bool PRED, co
             xi[0] = o.xi_new[0]; xi[1] = o.xi_new[1]; xi[2] = o.xi_new[2];
             a->pair_flags[p] |= VL_PAIR_TOUCH;
         }
-        a->contact_mark[i] = a->contact_mark[j] = 1;
+        a->contact_mark[i] = a->contact_mark[j] = VL_MARK_FORCES;
         const int si = a->species[i];
         const double ri = w->species_radius[si], rj = w->species_radius[a->species[j]];
         if (FRIC != FRIC_NONE) {
@@ -474,8 +474,8 @@ ALWAYS_INLINE uint64_t pairs_rows(vl_world *w, size_t b, size_t e, const int FRI
         if (FRIC != FRIC_NONE) { c[3] = o.c[0]; c[4] = o.c[1]; c[5] = o.c[2]; }
         a->contact_slot[p] = slot;
         /* j may be another thread's: both write the same 1 */
-        __atomic_store_n(&a->contact_mark[i], 1, __ATOMIC_RELAXED);
-        __atomic_store_n(&a->contact_mark[j], 1, __ATOMIC_RELAXED);
+        __atomic_store_n(&a->contact_mark[i], VL_MARK_FORCES, __ATOMIC_RELAXED);
+        __atomic_store_n(&a->contact_mark[j], VL_MARK_FORCES, __ATOMIC_RELAXED);
     }
     return contacts;
 }
@@ -489,7 +489,7 @@ ALWAYS_INLINE void pairs_collect(vl_world *w, size_t b, size_t e, const int FRIC
     for (size_t i = b; i < e; i++) {
         /* untouched: body and plate forces only (the serial loop adds zeros, which
            cannot change a sum that is not -0) */
-        if (!a->contact_mark[i]) continue;
+        if (!(a->contact_mark[i] & VL_MARK_FORCES)) continue;
         const uint32_t qb = a->rev_first[i], qe = a->rev_first[i + 1];
         const uint32_t pb = a->pair_first[i], pe = a->pair_first[i + 1];
         const double ri = a->radius[i];
@@ -525,12 +525,15 @@ ALWAYS_INLINE void pairs_collect(vl_world *w, size_t b, size_t e, const int FRIC
 /* Spheres [b, e) that a force pass marked (a plate, a contact or the drag)
  * get gravity alone back, and lose the mark, once a kick has used their
  * forces: the plate pass then writes nothing for the spheres that touch
- * nothing, most of them in a dilute layer. */
+ * nothing, most of them in a dilute layer. With predictions, the mark
+ * becomes VL_MARK_STALE for one more kick (their predicted velocities hold
+ * the contact forces until a kick forms them again). */
 void vl__forces_reset(vl_world *w, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
     const double g = w->gravity;
     const bool spin = a->tx != NULL;
+    const uint8_t after = a->px != NULL ? VL_MARK_STALE : 0;
     for (size_t i = b; i < e; i++) {
         /* most marks are 0: skip them eight at a time */
         if ((i & 7) == 0 && i + 8 <= e) {
@@ -541,8 +544,11 @@ void vl__forces_reset(vl_world *w, size_t b, size_t e)
                 continue;
             }
         }
-        if (!a->contact_mark[i]) continue;
-        a->contact_mark[i] = 0;
+        if (!(a->contact_mark[i] & VL_MARK_FORCES)) {
+            a->contact_mark[i] = 0; /* stale predictions: formed by the kick just done */
+            continue;
+        }
+        a->contact_mark[i] = after;
         a->fx[i] = 0.0;
         a->fy[i] = 0.0;
         a->fz[i] = -a->mass[i] * g;

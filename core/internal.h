@@ -26,6 +26,13 @@
 #define VL_SPIN_BEFORE_YIELD 20000  /* threaded step: barrier spins before yielding the core */
 #define VL_CONTACT_FRACTION 4         /* threaded step: contacts in one step <= pairs / this */
 enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* step passes, in order */
+/* contact_mark: the last force pass gave the sphere more than gravity (a
+ * plate, a contact, the drag) ... */
+#define VL_MARK_FORCES 1u
+/* ... or not, but with predictions, those of the last kick came from such
+ * forces: the next kick must form them again (vl__forces_reset sets it). A
+ * sphere with neither mark has gravity alone and, with predictions, p = v. */
+#define VL_MARK_STALE 2u
 #define VL_PAIR_TOUCH 16u           /* pair_flags: the pair's spring is nonzero */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
@@ -78,8 +85,7 @@ typedef struct vl_arrays {
     /* threaded step: this step's touching pairs, found by the rows' owners */
     uint32_t *contact_slot; /* [pair_cap] slot in contact_f, or UINT32_MAX */
     double *contact_f;      /* [contact_cap x 6] force on j [N], n x F_t [N] */
-    uint8_t *contact_mark;  /* [n] 1: the last force pass gave the sphere more than
-                               gravity (a plate, a contact, the drag) */
+    uint8_t *contact_mark;  /* [n] VL_MARK_FORCES, VL_MARK_STALE or 0 (see below) */
     /* springs of the pairs in contact before a rebuild, by old slots, ascending
        (shares rev_pair and contact_slot: see vl__layout) */
     struct vl_old_contact *old;

@@ -86,6 +86,7 @@ static void sort_by_cell(vl_world *w)
     PERMUTE(a->inv_mass, double, 1); PERMUTE(a->inv_inertia, double, 1);
     PERMUTE(a->plate_xi, double, 6);
     PERMUTE(a->plate_touch, uint8_t, 1);
+    PERMUTE(a->contact_mark, uint8_t, 1); /* VL_MARK_STALE is state between steps */
     PERMUTE(a->id, uint32_t, 1); PERMUTE(a->species, uint8_t, 1);
     PERMUTE(a->image_x, int32_t, 1); PERMUTE(a->image_y, int32_t, 1);
     for (size_t i = 0; i < n; i++) a->cell_of[i] = cell_index(w, a->x[i], a->y[i]);

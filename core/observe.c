@@ -580,7 +580,7 @@ void vl__obs_power(vl_world *w)
     }
     const uint8_t *mark = a->contact_mark;
     for (size_t i = 0; i < w->n; i++) {
-        if (!mark[i]) {
+        if (!(mark[i] & VL_MARK_FORCES)) {
             q += q_free[a->species[i]];
             continue;
         }

@@ -489,7 +489,7 @@ vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *s
         }
     }
 #endif
-    memset(a->contact_mark, 1, w->n); /* every sphere: gravity alone before the first forces */
+    memset(a->contact_mark, VL_MARK_FORCES, w->n); /* every sphere: gravity alone before the first forces */
     vl__forces_reset(w, 0, w->n);
     w->need_rebuild = true;
     vl__rebuild(w);
@@ -631,7 +631,9 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double *r
 /* Kick and drift of spheres that the last force pass left with gravity
  * alone (unmarked): f = (0, 0, fz) and no torque, so the kicks add +0 to
  * vx, vy and the spin, which leaves them as they are (no velocity or spin is
- * ever -0: see canonical_zero), and only vz moves. The same arithmetic as
+ * ever -0: see canonical_zero), and only vz moves. With predictions (px, not
+ * NULL), p = v + (h/m) f is vx, vy and vz + (h/m) fz, and the predicted spin
+ * is the spin already (VL_MARK_STALE). The same arithmetic as
  * kick6_open/kick3_open then drift3 for those spheres, so the same bits,
  * from about half the memory traffic: f, the torque, the spin and the
  * inverse inertia are not read, and vx, vy, the spin not written. */
@@ -640,13 +642,16 @@ kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2,
                 double *restrict x, double *restrict y, double *restrict z,
                 const double *restrict vx, const double *restrict vy, double *restrict vz,
                 const double *restrict fz, const double *restrict inv_m,
+                double *restrict px, double *restrict py, double *restrict pz,
                 const double *restrict x0, const double *restrict y0,
-                const double *restrict z0, const bool closing)
+                const double *restrict z0, const bool closing, const bool predict)
 {
-    double fast = 0.0, moved = 0.0;
+    double fast = 0.0, moved = 0.0; /* as in drift3 */
     for (size_t i = 0; i < n; i++) {
-        const double uz = kick_open(vz[i], h * inv_m[i], fz[i], closing);
+        const double s = h * inv_m[i];
+        const double uz = kick_open(vz[i], s, fz[i], closing);
         vz[i] = uz;
+        if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + s * fz[i]; }
         double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
         fast = dx * dx + dy * dy + dz * dz <= lim2 ? fast : 1.0;
         double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
@@ -674,13 +679,14 @@ static inline bool block_free(const uint8_t *mark)
 static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e);
 
 /* Opening half kick (with `closing`, also the previous step's closing half
- * kick) and drift by dt of spheres [b, e). Returns drift3's flags. Without
- * predictions, runs of unmarked blocks take kick_drift_free (in a dilute
- * layer almost all of them: lammps-parity has 1 % of its blocks marked). */
+ * kick) and drift by dt of spheres [b, e). Returns drift3's flags. Runs of
+ * unmarked blocks take kick_drift_free (in a dilute layer almost all of
+ * them: lammps-parity has 1 % of its blocks marked). */
 static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
-    if (a->px != NULL || w->shortcuts_off) return kick_drift_full(w, spin, closing, b, e);
+    if (w->shortcuts_off) return kick_drift_full(w, spin, closing, b, e);
+    const bool pred = a->px != NULL;
     const double h = 0.5 * w->dt, lim2 = w->step_limit * w->step_limit,
                  half_skin2 = 0.25 * w->skin * w->skin;
     int flags = 0;
@@ -689,11 +695,13 @@ static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size
         size_t j = i;
         while (j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])) j += FREE_BLOCK;
         if (j > i) {
-#define FREE(closing)                                                                        \
+#define FREE(closing, predict)                                                               \
     kick_drift_free(j - i, h, w->dt, lim2, half_skin2, a->x + i, a->y + i, a->z + i, a->vx + i, \
-                    a->vy + i, a->vz + i, a->fz + i, a->inv_mass + i, a->x0 + i, a->y0 + i,      \
-                    a->z0 + i, closing)
-            flags |= closing ? FREE(true) : FREE(false);
+                    a->vy + i, a->vz + i, a->fz + i, a->inv_mass + i, pred ? a->px + i : NULL,   \
+                    pred ? a->py + i : NULL, pred ? a->pz + i : NULL, a->x0 + i, a->y0 + i,      \
+                    a->z0 + i, closing, predict)
+            if (pred) flags |= closing ? FREE(true, true) : FREE(false, true);
+            else flags |= closing ? FREE(true, false) : FREE(false, false);
 #undef FREE
             i = j;
         }
@@ -1016,6 +1024,8 @@ vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double p[3], const
             memset(&a->plate_xi[6 * i], 0, 6 * sizeof(double));
             a->plate_touch[i] = 0;
         }
+        /* every sphere: gravity alone, and predictions formed by the next kick */
+        memset(a->contact_mark, VL_MARK_FORCES, w->n);
         vl__forces_reset(w, 0, w->n);
         vl__rebuild(w);
         return vl__forces(w);

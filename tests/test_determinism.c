@@ -27,6 +27,7 @@
 #define VT_GOLDEN_SEED 7
 #define VT_SHORTCUT_CHUNKS 10      /* shortcut test: hashes compared after each chunk */
 #define VT_SHORTCUT_STEPS 1000     /* ... of this many steps */
+#define VT_INVARIANT_STEPS 20000   /* free-sphere invariant: steps checked one by one */
 
 /* FNV-1a over unwrapped positions, velocities and spins, in id order. */
 static uint64_t trajectory_hash(const vl_world *w)
@@ -163,8 +164,8 @@ static void test_golden_hash_of_small_scene(void **state)
  * unmarked blocks without their force, torque or spin; plate blocks skipped
  * on z alone) give the bits of the full computation: a world with them
  * turned off follows the same trajectory, with spin and without, serial and
- * on two threads, also after velocities and spins of -0 are set. The scene
- * uses plain Verlet, the integrator the kick shortcut serves. */
+ * on two threads, with every integrator, also after velocities and spins of
+ * -0 are set. */
 static void run_with_and_without_shortcuts(vl_scene s)
 {
     vt_world on = vt_world_must(&s), off = vt_world_must(&s);
@@ -188,14 +189,51 @@ static void run_with_and_without_shortcuts(vl_scene s)
 static void test_shortcuts_for_free_spheres_keep_the_bits(void **state)
 {
     (void)state;
-    vl_scene s = det_scene(11);
-    s.integrator = VL_INTEGRATOR_VERLET;
-    run_with_and_without_shortcuts(s);
-    s.threads = 2;
-    run_with_and_without_shortcuts(s);
-    s.threads = 1;
-    s.friction = s.friction_wall = 0.0; /* no spin arrays */
-    run_with_and_without_shortcuts(s);
+    const vl_scene base = det_scene(11);
+    for (int integrator = 0; integrator < 4; integrator++) {
+        vl_scene s = base;
+        s.integrator = (vl_integrator)integrator;
+        run_with_and_without_shortcuts(s);
+        s.threads = 2;
+        run_with_and_without_shortcuts(s);
+        s.threads = 1;
+        s.friction = s.friction_wall = 0.0; /* no spin arrays */
+        run_with_and_without_shortcuts(s);
+    }
+}
+
+/* What the free-sphere kick relies on, after every step: a sphere with
+ * neither mark holds gravity alone and, with predictions, its predicted
+ * velocity and spin are its velocity and spin (vz aside: the closing half
+ * kick has moved it). Rebuilds reorder the spheres (and must carry the
+ * marks): with the default skin there are hundreds in the run. */
+static void test_unmarked_spheres_hold_gravity_and_their_predictions(void **state)
+{
+    (void)state;
+    vl_scene s = det_scene(12);
+    s.integrator = VL_INTEGRATOR_VERLET_PREDICT_EDGE;
+    vt_world t = vt_world_must(&s);
+    const vl_world *w = t.w;
+    const vl_arrays *a = &w->a;
+    size_t checked = 0, bad = 0;
+    for (int k = 0; k < VT_INVARIANT_STEPS; k++) {
+        assert_int_equal(vl_world_step(t.w, 1), VL_OK);
+        for (size_t i = 0; i < w->n; i++) {
+            if (a->contact_mark[i]) continue;
+            checked++;
+            bool ok = a->fx[i] == 0.0 && a->fy[i] == 0.0 && a->fz[i] == -a->mass[i] * w->gravity &&
+                      a->tx[i] == 0.0 && a->ty[i] == 0.0 && a->tz[i] == 0.0 &&
+                      a->px[i] == a->vx[i] && a->py[i] == a->vy[i] && a->pwx[i] == a->wx[i] &&
+                      a->pwy[i] == a->wy[i] && a->pwz[i] == a->wz[i];
+            if (!ok && bad++ == 0)
+                printf("  step %llu, slot %zu: unmarked but not free\n",
+                       (unsigned long long)w->step, i);
+        }
+    }
+    printf("  %zu unmarked sphere-steps checked over %llu rebuilds, %zu not free\n", checked,
+           (unsigned long long)w->counters.rebuilds, bad);
+    assert_true(bad == 0);
+    vt_world_free(&t);
 }
 
 int main(void)
@@ -206,6 +244,7 @@ int main(void)
         cmocka_unit_test(test_snapshot_restore_continue_matches_uninterrupted_run),
         cmocka_unit_test(test_golden_hash_of_small_scene),
         cmocka_unit_test(test_shortcuts_for_free_spheres_keep_the_bits),
+        cmocka_unit_test(test_unmarked_spheres_hold_gravity_and_their_predictions),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
