@@ -64,7 +64,9 @@ typedef struct vl_arrays {
     double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz; /* state */
     double *fx, *fy, *fz, *tx, *ty, *tz;             /* force [N], torque [N m] */
     double *px, *py, *pz, *pwx, *pwy, *pwz;          /* predicted velocities (PREDICT only) */
-    double *radius, *mass, *inv_mass, *inv_inertia;  /* [m], [kg], [1/kg], [1/(kg m^2)] */
+    double *radius, *mass, *inv_mass;                /* [m], [kg], [1/kg] */
+    double *free_dvz;       /* half kick of vz with gravity alone, (dt/2)(1/m)(-m g) [m/s]:
+                               the free-sphere kick's one read in place of f_z and 1/m */
     double *x0, *y0, *z0;                            /* positions at the last rebuild [m] */
     double *plate_xi;                                /* history: 2 plates x 3 [m] per particle */
     uint32_t *id;
@@ -115,6 +117,7 @@ struct vl_world {
     double gravity;             /* [m/s^2] */
     double species_radius[VL_MAX_SPECIES];
     double species_mass[VL_MAX_SPECIES];
+    double species_inv_inertia[VL_MAX_SPECIES]; /* [1/(kg m^2)] */
     vl_law law[VL_MAX_SPECIES][VL_MAX_SPECIES];
     vl_law wall[VL_MAX_SPECIES];
     double skin;                /* [m] */

@@ -83,7 +83,7 @@ static void sort_by_cell(vl_world *w)
     PERMUTE(a->px, double, 1); PERMUTE(a->py, double, 1); PERMUTE(a->pz, double, 1);
     PERMUTE(a->pwx, double, 1); PERMUTE(a->pwy, double, 1); PERMUTE(a->pwz, double, 1);
     PERMUTE(a->radius, double, 1); PERMUTE(a->mass, double, 1);
-    PERMUTE(a->inv_mass, double, 1); PERMUTE(a->inv_inertia, double, 1);
+    PERMUTE(a->inv_mass, double, 1); PERMUTE(a->free_dvz, double, 1);
     PERMUTE(a->plate_xi, double, 6);
     PERMUTE(a->plate_touch, uint8_t, 1);
     PERMUTE(a->contact_mark, uint8_t, 1); /* VL_MARK_STALE is state between steps */

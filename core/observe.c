@@ -597,13 +597,13 @@ void vl__obs_power(vl_world *w)
         double pc = (a->fx[i] - bo[0]) * vx + (a->fy[i] - bo[1]) * vy + (a->fz[i] - bo[2]) * vz;
         q += (a->fx[i] * a->fx[i] + a->fy[i] * a->fy[i] + a->fz[i] * a->fz[i]) * a->inv_mass[i];
         if (spin) {
-            const double si = h * a->inv_inertia[i];
+            const double inv_i = w->species_inv_inertia[a->species[i]];
+            const double si = h * inv_i;
             const double wx = a->wx[i] + si * a->tx[i], wy = a->wy[i] + si * a->ty[i],
                          wz = a->wz[i] + si * a->tz[i]; /* omega_n [rad/s] */
             pp += bo[3] * wx + bo[4] * wy + bo[5] * wz;
             pc += (a->tx[i] - bo[3]) * wx + (a->ty[i] - bo[4]) * wy + (a->tz[i] - bo[5]) * wz;
-            q += (a->tx[i] * a->tx[i] + a->ty[i] * a->ty[i] + a->tz[i] * a->tz[i]) *
-                 a->inv_inertia[i];
+            q += (a->tx[i] * a->tx[i] + a->ty[i] * a->ty[i] + a->tz[i] * a->tz[i]) * inv_i;
         }
         /* the plates move along z only: their drive work is F_z v_plate */
         p[EN_DRIVE] += pz * vzb;

@@ -101,7 +101,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
         if (spin) { TAKE(a.pwx, n, double); TAKE(a.pwy, n, double); TAKE(a.pwz, n, double); }
     }
     TAKE(a.radius, n, double); TAKE(a.mass, n, double);
-    TAKE(a.inv_mass, n, double); TAKE(a.inv_inertia, n, double);
+    TAKE(a.inv_mass, n, double); TAKE(a.free_dvz, n, double);
     TAKE(a.x0, n, double); TAKE(a.y0, n, double); TAKE(a.z0, n, double);
     if (history) TAKE(a.plate_xi, 6 * n, double);
     TAKE(a.id, n, uint32_t); TAKE(a.species, n, uint8_t);
@@ -444,6 +444,8 @@ vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *s
     for (int k = 0; k < s->n_species; k++) {
         w->species_radius[k] = s->species[k].radius_m;
         w->species_mass[k] = s->species[k].density_kg_m3 * vl_sphere_volume(s->species[k].radius_m);
+        w->species_inv_inertia[k] = 1.0 / (0.4 * w->species_mass[k] * s->species[k].radius_m *
+                                           s->species[k].radius_m);
         if (s->species[k].radius_m < rmin) rmin = s->species[k].radius_m;
     }
     /* no sphere may move further in one step than the overlap the health
@@ -464,11 +466,12 @@ vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *s
     if (place(w, st) != VL_OK) return NULL;
     for (size_t i = 0; i < w->n; i++) {
         int k = a->species[i];
-        double m = w->species_mass[k], r = a->radius[i];
+        double m = w->species_mass[k];
         a->id[i] = (uint32_t)i;
         a->mass[i] = m;
         a->inv_mass[i] = 1.0 / m;
-        a->inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+        /* as kick_open forms h (1/m) f_z from the force the reset writes */
+        a->free_dvz[i] = (0.5 * w->dt * a->inv_mass[i]) * (-a->mass[i] * w->gravity);
         if (s->initial_speed_m_s > 0.0) {
             double sd = s->initial_speed_m_s / sqrt(3.0); /* per component */
             a->vx[i] = canonical_zero(sd * vl__rng_normal(w->rng));
@@ -513,13 +516,38 @@ void vl_world_destroy(vl_world *w)
 /* The loops over spheres take their arrays as restrict parameters: that is
  * what lets the compiler vectorise them (restrict on locals is not used). */
 
+/* The species' inverse inertias, copied into locals (the loops then select
+ * between values, which gcc 12 vectorises, where a table lookup it does not). */
+typedef struct inv_by_species {
+    double t[VL_MAX_SPECIES];
+} inv_by_species;
+
+static inv_by_species inertia_table(const vl_world *w)
+{
+    inv_by_species t;
+    memcpy(t.t, w->species_inv_inertia, sizeof t.t);
+    return t;
+}
+
+/* The inverse mass of sphere i from inv, or, inv NULL, its species'
+ * inverse inertia from tab (the inertia is not kept per sphere). */
+static inline __attribute__((always_inline)) double
+inverse_of(const double *restrict inv, const uint8_t *restrict species, inv_by_species tab,
+           size_t i)
+{
+    if (inv) return inv[i];
+    const int k = species[i];
+    return k == 0 ? tab.t[0] : k == 1 ? tab.t[1] : k == 2 ? tab.t[2] : tab.t[3];
+}
+
 /* v += (dt/2) f / m over one set of three components. */
 static void kick3(size_t n, double h, double *restrict vx, double *restrict vy,
                   double *restrict vz, const double *restrict fx, const double *restrict fy,
-                  const double *restrict fz, const double *restrict inv_m)
+                  const double *restrict fz, const double *restrict inv_m,
+                  const uint8_t *restrict species, inv_by_species tab)
 {
     for (size_t i = 0; i < n; i++) {
-        double s = h * inv_m[i];
+        double s = h * inverse_of(inv_m, species, tab, i);
         vx[i] += s * fx[i];
         vy[i] += s * fy[i];
         vz[i] += s * fz[i];
@@ -532,10 +560,10 @@ static void kick_range(vl_world *w, bool spin, size_t b, size_t e)
     vl_arrays *a = &w->a;
     const double h = 0.5 * w->dt;
     kick3(e - b, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
-          a->inv_mass + b);
+          a->inv_mass + b, a->species + b, inertia_table(w));
     if (spin)
-        kick3(e - b, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
-              a->inv_inertia + b);
+        kick3(e - b, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b, NULL,
+              a->species + b, inertia_table(w));
 }
 
 static void kick(vl_world *w, bool spin) { kick_range(w, spin, 0, w->n); }
@@ -556,11 +584,12 @@ kick_open(double v, double s, double f, const bool closing)
 static inline __attribute__((always_inline)) void
 kick3_open(size_t n, double h, double *restrict vx, double *restrict vy, double *restrict vz,
            const double *restrict fx, const double *restrict fy, const double *restrict fz,
-           const double *restrict inv_m, double *restrict px, double *restrict py,
-           double *restrict pz, const bool closing, const bool predict)
+           const double *restrict inv_m, const uint8_t *restrict species, inv_by_species tab,
+           double *restrict px, double *restrict py, double *restrict pz, const bool closing,
+           const bool predict)
 {
     for (size_t i = 0; i < n; i++) {
-        double s = h * inv_m[i];
+        double s = h * inverse_of(inv_m, species, tab, i);
         double ux = kick_open(vx[i], s, fx[i], closing), uy = kick_open(vy[i], s, fy[i], closing),
                uz = kick_open(vz[i], s, fz[i], closing);
         vx[i] = ux; vy[i] = uy; vz[i] = uz;
@@ -569,16 +598,19 @@ kick3_open(size_t n, double h, double *restrict vx, double *restrict vy, double 
 }
 
 static void kick3_any(size_t n, double h, double *vx, double *vy, double *vz, const double *fx,
-                      const double *fy, const double *fz, const double *inv_m, double *px,
-                      double *py, double *pz, bool closing)
+                      const double *fy, const double *fz, const double *inv_m,
+                      const uint8_t *species, inv_by_species tab, double *px, double *py,
+                      double *pz, bool closing)
 {
+#define OPEN(c, p) kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, species, tab, px, py, pz, c, p)
     if (px) {
-        if (closing) kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, true, true);
-        else kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, false, true);
+        if (closing) OPEN(true, true);
+        else OPEN(false, true);
     } else {
-        if (closing) kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, true, false);
-        else kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, px, py, pz, false, false);
+        if (closing) OPEN(true, false);
+        else OPEN(false, false);
     }
+#undef OPEN
 }
 
 /* Velocities and spins in one loop (the same arithmetic as two kick3_open
@@ -590,10 +622,11 @@ kick6_open(size_t n, double h, double *restrict vx, double *restrict vy, double 
            const double *restrict fx, const double *restrict fy, const double *restrict fz,
            const double *restrict inv_m, double *restrict wx, double *restrict wy,
            double *restrict wz, const double *restrict tx, const double *restrict ty,
-           const double *restrict tz, const double *restrict inv_i, const bool closing)
+           const double *restrict tz, const uint8_t *restrict species, inv_by_species inv_i,
+           const bool closing)
 {
     for (size_t i = 0; i < n; i++) {
-        const double s = h * inv_m[i], q = h * inv_i[i];
+        const double s = h * inv_m[i], q = h * inverse_of(NULL, species, inv_i, i);
         vx[i] = kick_open(vx[i], s, fx[i], closing);
         vy[i] = kick_open(vy[i], s, fy[i], closing);
         vz[i] = kick_open(vz[i], s, fz[i], closing);
@@ -641,17 +674,18 @@ static inline __attribute__((always_inline)) int
 kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2,
                 double *restrict x, double *restrict y, double *restrict z,
                 const double *restrict vx, const double *restrict vy, double *restrict vz,
-                const double *restrict fz, const double *restrict inv_m,
-                double *restrict px, double *restrict py, double *restrict pz,
+                const double *restrict dvz, double *restrict px, double *restrict py,
+                double *restrict pz,
                 const double *restrict x0, const double *restrict y0,
                 const double *restrict z0, const bool closing, const bool predict)
 {
     double fast = 0.0, moved = 0.0; /* as in drift3 */
     for (size_t i = 0; i < n; i++) {
-        const double s = h * inv_m[i];
-        const double uz = kick_open(vz[i], s, fz[i], closing);
+        double uz = vz[i];
+        if (closing) uz += dvz[i];
+        uz += dvz[i];
         vz[i] = uz;
-        if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + s * fz[i]; }
+        if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + dvz[i]; }
         double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
         fast = dx * dx + dy * dy + dz * dz <= lim2 ? fast : 1.0;
         double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
@@ -697,7 +731,7 @@ static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size
         if (j > i) {
 #define FREE(closing, predict)                                                               \
     kick_drift_free(j - i, h, w->dt, lim2, half_skin2, a->x + i, a->y + i, a->z + i, a->vx + i, \
-                    a->vy + i, a->vz + i, a->fz + i, a->inv_mass + i, pred ? a->px + i : NULL,   \
+                    a->vy + i, a->vz + i, a->free_dvz + i, pred ? a->px + i : NULL,              \
                     pred ? a->py + i : NULL, pred ? a->pz + i : NULL, a->x0 + i, a->y0 + i,      \
                     a->z0 + i, closing, predict)
             if (pred) flags |= closing ? FREE(true, true) : FREE(false, true);
@@ -727,18 +761,18 @@ static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_
 #define KICK6(closing)                                                                       \
     kick6_open(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,         \
                a->inv_mass + b, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b,         \
-               a->tz + b, a->inv_inertia + b, closing)
+               a->tz + b, a->species + b, inertia_table(w), closing)
         if (closing) KICK6(true);
         else KICK6(false);
 #undef KICK6
     } else {
         kick3_any(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
-                  a->inv_mass + b, pred ? a->px + b : NULL, pred ? a->py + b : NULL,
-                  pred ? a->pz + b : NULL, closing);
+                  a->inv_mass + b, a->species + b, inertia_table(w), pred ? a->px + b : NULL,
+                  pred ? a->py + b : NULL, pred ? a->pz + b : NULL, closing);
         if (spin)
             kick3_any(m, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
-                      a->inv_inertia + b, pred ? a->pwx + b : NULL, pred ? a->pwy + b : NULL,
-                      pred ? a->pwz + b : NULL, closing);
+                      NULL, a->species + b, inertia_table(w), pred ? a->pwx + b : NULL,
+                      pred ? a->pwy + b : NULL, pred ? a->pwz + b : NULL, closing);
     }
     return drift3(m, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin, a->x + b,
                   a->y + b, a->z + b, a->vx + b, a->vy + b, a->vz + b, a->x0 + b, a->y0 + b,
@@ -1041,7 +1075,7 @@ void vl_world_energy(const vl_world *w, double *ke, double *pe)
         double m = a->mass[i];
         k += 0.5 * m * (a->vx[i] * a->vx[i] + a->vy[i] * a->vy[i] + a->vz[i] * a->vz[i]);
         double w2 = a->wx[i] * a->wx[i] + a->wy[i] * a->wy[i] + a->wz[i] * a->wz[i];
-        k += 0.5 * w2 / a->inv_inertia[i];
+        k += 0.5 * w2 / w->species_inv_inertia[a->species[i]];
         u += m * w->gravity * a->z[i];
     }
     if (ke) *ke = k;

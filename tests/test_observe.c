@@ -437,7 +437,8 @@ static void full_power_sums(const vl_world *w, double half[4], double *q_J)
         const double wx = a->wx[i], wy = a->wy[i], wz = a->wz[i];
         pp += bo[3] * wx + bo[4] * wy + bo[5] * wz;
         pc += (a->tx[i] - bo[3]) * wx + (a->ty[i] - bo[4]) * wy + (a->tz[i] - bo[5]) * wz;
-        q += (a->tx[i] * a->tx[i] + a->ty[i] * a->ty[i] + a->tz[i] * a->tz[i]) * a->inv_inertia[i];
+        q += (a->tx[i] * a->tx[i] + a->ty[i] * a->ty[i] + a->tz[i] * a->tz[i]) *
+             w->species_inv_inertia[a->species[i]];
         p[2] += pz * vzb;
         p[1] += pp - pz * vzb;
         p[0] += pc;
