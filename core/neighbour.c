@@ -135,45 +135,55 @@ void vl__rebuild(vl_world *w)
     const double lx = w->lx, ly = w->ly, skin = w->skin;
     size_t np = 0;
     bool full = false;
+    /* the ranks of the 3 x 3 cells around the current one, in stencil order:
+       the spheres come sorted by cell, so they are formed once per cell */
+    uint32_t stencil[9], stencil_of = UINT32_MAX;
     for (size_t i = 0; i < n && !full; i++) {
         a->pair_first[i] = (uint32_t)np;
         size_t row = np;
-        int cx = (int)(a->cell_of[i] % (uint32_t)ncx), cy = (int)(a->cell_of[i] / (uint32_t)ncx);
-        const double xi = a->x[i], yi = a->y[i], zi = a->z[i], ri = a->radius[i];
-        for (int dy = -1; dy <= 1 && !full; dy++) {
-            int qy = (cy + dy + ncy) % ncy;
-            for (int dx = -1; dx <= 1 && !full; dx++) {
-                int qx = (cx + dx + ncx) % ncx;
-                uint32_t c = cell_rank(w, (uint32_t)qy * (uint32_t)ncx + (uint32_t)qx);
-                uint32_t jb = start[c] > i + 1 ? start[c] : (uint32_t)(i + 1);
-                for (uint32_t j = jb; j < start[c + 1]; j++) {
-                    double ddx = a->x[j] - xi, ddy = a->y[j] - yi, ddz = a->z[j] - zi;
-                    int8_t sx = 0, sy = 0;
-                    if (ddx > 0.5 * lx) sx = -1;
-                    else if (ddx < -0.5 * lx) sx = 1;
-                    if (ddy > 0.5 * ly) sy = -1;
-                    else if (ddy < -0.5 * ly) sy = 1;
-                    ddx += sx * lx;
-                    ddy += sy * ly;
-                    double rc = ri + a->radius[j] + skin;
-                    if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
-                    if (np == w->pair_cap) {
-                        vl__fail_in(w, VL_PASS_REBUILD, VL_ERR_OVERFLOW, i, j,
-                                 "pair table (raise numerics.pair_capacity)", (double)np,
-                                 (double)w->pair_cap);
-                        full = true;
-                        break;
-                    }
-                    /* insertion into the ascending row */
-                    size_t k = np++;
-                    while (k > row && a->pair_j[k - 1] > j) {
-                        a->pair_j[k] = a->pair_j[k - 1];
-                        a->pair_flags[k] = a->pair_flags[k - 1];
-                        k--;
-                    }
-                    a->pair_j[k] = j;
-                    a->pair_flags[k] = (uint8_t)((sx + 1) | (sy + 1) << 2);
+        if (a->cell_of[i] != stencil_of) {
+            stencil_of = a->cell_of[i];
+            const int cx = (int)(stencil_of % (uint32_t)ncx), cy = (int)(stencil_of / (uint32_t)ncx);
+            int m = 0;
+            for (int dy = -1; dy <= 1; dy++) {
+                const int qy = (cy + dy + ncy) % ncy;
+                for (int dx = -1; dx <= 1; dx++) {
+                    const int qx = (cx + dx + ncx) % ncx;
+                    stencil[m++] = cell_rank(w, (uint32_t)qy * (uint32_t)ncx + (uint32_t)qx);
                 }
+            }
+        }
+        const double xi = a->x[i], yi = a->y[i], zi = a->z[i], ri = a->radius[i];
+        for (int m = 0; m < 9 && !full; m++) {
+            const uint32_t c = stencil[m];
+            uint32_t jb = start[c] > i + 1 ? start[c] : (uint32_t)(i + 1);
+            for (uint32_t j = jb; j < start[c + 1]; j++) {
+                double ddx = a->x[j] - xi, ddy = a->y[j] - yi, ddz = a->z[j] - zi;
+                int8_t sx = 0, sy = 0;
+                if (ddx > 0.5 * lx) sx = -1;
+                else if (ddx < -0.5 * lx) sx = 1;
+                if (ddy > 0.5 * ly) sy = -1;
+                else if (ddy < -0.5 * ly) sy = 1;
+                ddx += sx * lx;
+                ddy += sy * ly;
+                double rc = ri + a->radius[j] + skin;
+                if (ddx * ddx + ddy * ddy + ddz * ddz >= rc * rc) continue;
+                if (np == w->pair_cap) {
+                    vl__fail_in(w, VL_PASS_REBUILD, VL_ERR_OVERFLOW, i, j,
+                             "pair table (raise numerics.pair_capacity)", (double)np,
+                             (double)w->pair_cap);
+                    full = true;
+                    break;
+                }
+                /* insertion into the ascending row */
+                size_t k = np++;
+                while (k > row && a->pair_j[k - 1] > j) {
+                    a->pair_j[k] = a->pair_j[k - 1];
+                    a->pair_flags[k] = a->pair_flags[k - 1];
+                    k--;
+                }
+                a->pair_j[k] = j;
+                a->pair_flags[k] = (uint8_t)((sx + 1) | (sy + 1) << 2);
             }
         }
     }
