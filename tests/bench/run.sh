@@ -14,7 +14,9 @@
 #                 (no observables) against parity-noobs: 1 period untimed, 1 timed, median of 3
 #   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
 #                 10,000 steps untimed, 10,000 timed (1/4 period in all); the sizes in turn,
-#                 3 rounds, median round (and the median of the rounds' paired 100x/1x)
+#                 3 rounds, median round (and the median of the rounds' paired 100x/1x); in
+#                 each round 1x is the median of 15 runs and 10x of 3, so that a run of 0.1 s
+#                 is not one burst of the host's load against 100x's 20 s that average it
 #   threads       parity at threads = 1 and 2: hashes must be equal
 #   streams       bench_streams: 24 doubles per sphere as 24 arrays or 8 triples, at 1x and 100x
 # The table goes to stdout and to docs/bench/speed.tsv.
@@ -33,9 +35,9 @@ trap 'rm -rf "$TMP"' EXIT INT TERM
 
 P=79760        # lammps-parity steps per vibration period
 F=33333        # fig2 steps per period (dt = 1 us)
-REPS=5; SREPS=3; SW=10000; ST=10000
+REPS=5; SREPS=3; SW=10000; ST=10000; SREPS_1X=15; SREPS_10X=3
 if [ "$QUICK" = 1 ]; then
-  P=8000; F=4000; REPS=3; SREPS=${SREPS_QUICK:-1}; SW=2000; ST=2000
+  P=8000; F=4000; REPS=3; SREPS=${SREPS_QUICK:-1}; SW=2000; ST=2000; SREPS_1X=3; SREPS_10X=1
   echo "# QUICK=1: shortened protocol (not the LAMMPS protocol)"
 fi
 
@@ -67,7 +69,8 @@ r=1
 while [ "$r" -le "$SREPS" ]; do
   for sc in 1 10 100; do
     printf '  running %-22s parity --scale %s, round %s of %s\n' "scale-${sc}x" "$sc" "$r" "$SREPS" >&2
-    "$BIN" parity --scale "$sc" --reps 1 --warm $SW --timed $ST | sed "s/^[^\t]*/scale-${sc}x/;s/\$/\t$r/" >>"$TMP/scale"
+    case $sc in 1) sr=$SREPS_1X ;; 10) sr=$SREPS_10X ;; *) sr=1 ;; esac
+    "$BIN" parity --scale "$sc" --reps $sr --warm $SW --timed $ST | sed "s/^[^\t]*/scale-${sc}x/;s/\$/\t$r/" >>"$TMP/scale"
   done
   r=$((r + 1))
 done
