@@ -131,7 +131,8 @@ struct vl_world {
     uint32_t n_contact_slots;   /* threaded step: contact slots taken this step */
     int kernel;                 /* index of the force kernel chosen at init */
     bool shortcuts_off;         /* tests: every sphere through the full kick and the
-                                   plate test, as if every sphere were marked */
+                                   plate test, as if every sphere were marked, and every
+                                   listed partner's periodic shift found on its own */
 
     /* drive: phase = phase0 + omega (step - step0) dt keeps t = n dt exact
      * and the plate continuous when the frequency changes */

@@ -138,6 +138,12 @@ void vl__rebuild(vl_world *w)
     /* the ranks of the 3 x 3 cells around the current one, in stencil order:
        the spheres come sorted by cell, so they are formed once per cell */
     uint32_t stencil[9], stencil_of = UINT32_MAX;
+    /* With five or more cells a side the minimum image of a partner is the
+       periodic shift of its cell in the stencil (a neighbour cell's spheres
+       are under 2 widths, 0.4 of the box, away; a wrapped one's over 0.6),
+       so it too is formed once per cell; with fewer, per partner. */
+    const bool shift_by_cell = ncx >= 5 && ncy >= 5 && !w->shortcuts_off;
+    int8_t cell_sx[9], cell_sy[9];
     for (size_t i = 0; i < n && !full; i++) {
         a->pair_first[i] = (uint32_t)np;
         size_t row = np;
@@ -149,6 +155,8 @@ void vl__rebuild(vl_world *w)
                 const int qy = (cy + dy + ncy) % ncy;
                 for (int dx = -1; dx <= 1; dx++) {
                     const int qx = (cx + dx + ncx) % ncx;
+                    cell_sx[m] = (int8_t)(cx + dx < 0 ? -1 : cx + dx >= ncx ? 1 : 0);
+                    cell_sy[m] = (int8_t)(cy + dy < 0 ? -1 : cy + dy >= ncy ? 1 : 0);
                     stencil[m++] = cell_rank(w, (uint32_t)qy * (uint32_t)ncx + (uint32_t)qx);
                 }
             }
@@ -160,10 +168,15 @@ void vl__rebuild(vl_world *w)
             for (uint32_t j = jb; j < start[c + 1]; j++) {
                 double ddx = a->x[j] - xi, ddy = a->y[j] - yi, ddz = a->z[j] - zi;
                 int8_t sx = 0, sy = 0;
-                if (ddx > 0.5 * lx) sx = -1;
-                else if (ddx < -0.5 * lx) sx = 1;
-                if (ddy > 0.5 * ly) sy = -1;
-                else if (ddy < -0.5 * ly) sy = 1;
+                if (shift_by_cell) {
+                    sx = cell_sx[m];
+                    sy = cell_sy[m];
+                } else {
+                    if (ddx > 0.5 * lx) sx = -1;
+                    else if (ddx < -0.5 * lx) sx = 1;
+                    if (ddy > 0.5 * ly) sy = -1;
+                    else if (ddy < -0.5 * ly) sy = 1;
+                }
                 ddx += sx * lx;
                 ddy += sy * ly;
                 double rc = ri + a->radius[j] + skin;

@@ -27,6 +27,7 @@
 #define VT_GOLDEN_SEED 7
 #define VT_SHORTCUT_CHUNKS 10      /* shortcut test: hashes compared after each chunk */
 #define VT_SHORTCUT_STEPS 1000     /* ... of this many steps */
+#define VT_SHORTCUT_BIG_BOX_M 0.060 /* ... also in this box [m] (7 cells a side) */
 #define VT_INVARIANT_STEPS 20000   /* free-sphere invariant: steps checked one by one */
 
 /* FNV-1a over unwrapped positions, velocities and spins, in id order. */
@@ -165,7 +166,8 @@ static void test_golden_hash_of_small_scene(void **state)
  * on z alone) give the bits of the full computation: a world with them
  * turned off follows the same trajectory, with spin and without, serial and
  * on two threads, with every integrator, also after velocities and spins of
- * -0 are set. */
+ * -0 are set; and the rebuild's periodic shifts taken from the partners'
+ * cells give the list found partner by partner. */
 static void run_with_and_without_shortcuts(vl_scene s)
 {
     vt_world on = vt_world_must(&s), off = vt_world_must(&s);
@@ -200,6 +202,11 @@ static void test_shortcuts_for_free_spheres_keep_the_bits(void **state)
         s.friction = s.friction_wall = 0.0; /* no spin arrays */
         run_with_and_without_shortcuts(s);
     }
+    /* a box of 7 cells a side: the rebuild takes a partner's periodic shift
+       from its cell (the 40 mm box has 4, where it is found per partner) */
+    vl_scene big = base;
+    big.lx_m = big.ly_m = VT_SHORTCUT_BIG_BOX_M;
+    run_with_and_without_shortcuts(big);
 }
 
 /* What the free-sphere kick relies on, after every step: a sphere with
