@@ -713,13 +713,19 @@ static inline bool block_free(const uint8_t *mark)
 static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e);
 
 /* Opening half kick (with `closing`, also the previous step's closing half
- * kick) and drift by dt of spheres [b, e). Returns drift3's flags. Runs of
- * unmarked blocks take kick_drift_free (in a dilute layer almost all of
- * them: lammps-parity has 1 % of its blocks marked). */
+ * kick) and drift by dt of spheres [b, e), then the marked ones' forces
+ * reset (vl__forces_reset) while they are in cache. Returns drift3's flags.
+ * Runs of unmarked blocks take kick_drift_free (in a dilute layer almost
+ * all of them: lammps-parity has 1 % of its blocks marked); they have
+ * nothing to reset. */
 static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
-    if (w->shortcuts_off) return kick_drift_full(w, spin, closing, b, e);
+    if (w->shortcuts_off) {
+        const int flags = kick_drift_full(w, spin, closing, b, e);
+        vl__forces_reset(w, b, e);
+        return flags;
+    }
     const bool pred = a->px != NULL;
     const double h = 0.5 * w->dt, lim2 = w->step_limit * w->step_limit,
                  half_skin2 = 0.25 * w->skin * w->skin;
@@ -744,6 +750,7 @@ static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size
             j = j + FREE_BLOCK < e ? j + FREE_BLOCK : e;
         if (j > i) {
             flags |= kick_drift_full(w, spin, closing, i, j);
+            vl__forces_reset(w, i, j);
             i = j;
         }
     }
@@ -822,7 +829,6 @@ static vl_code step_serial(vl_world *w, uint64_t nsteps)
     bool pending = false; /* the closing half kick of the previous step is due */
     for (uint64_t k = 0; k < nsteps; k++) {
         int f = kick_drift_range(w, spin, pending, 0, w->n);
-        vl__forces_reset(w, 0, w->n);
         pending = false;
         if (f & 1) {
             fail_too_fast(w);
@@ -900,7 +906,6 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
         const size_t b = w->n * (size_t)t / (size_t)tn, e = w->n * (size_t)(t + 1) / (size_t)tn;
         for (uint64_t k = 0; k < nsteps; k++) {
             flags[t] = kick_drift_range(w, spin, pending, b, e);
-            vl__forces_reset(w, b, e);
             spin_barrier_wait(&bar, &sense);
             if (t == 0) {
                 int f = 0;
