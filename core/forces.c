@@ -134,8 +134,21 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
     }
 }
 
-/* Spheres per block of the plate pass's skip test. */
-#define PLATE_BLOCK 8
+#define PLATE_BLOCK VL_PLATE_BLOCK
+
+/* True when block k (slots k PLATE_BLOCK ...) is, by its bounds at the last
+ * rebuild, more than half the skin (every sphere's largest move since)
+ * from both plates, and, with history, holds no plate spring: no z read. */
+ALWAYS_INLINE bool plates_far(const vl_arrays *a, size_t k, double zb, double zt,
+                              double margin, const int FRIC)
+{
+    if (FRIC == FRIC_HISTORY) {
+        uint64_t word;
+        memcpy(&word, &a->plate_touch[k * PLATE_BLOCK], sizeof word);
+        if (word != 0) return false;
+    }
+    return a->plate_lo[k] - zb > margin && zt - a->plate_hi[k] > margin;
+}
 
 /* True when none of the PLATE_BLOCK spheres from i can touch a plate (every
  * centre at least the largest radius from both; then r - (z - zb) <= 0
@@ -185,10 +198,12 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
     for (int k = 1; k < w->n_species; k++)
         if (w->species_radius[k] > r_of[1]) r_of[1] = w->species_radius[k];
     if (w->n_species > 2 && r_of[0] < r_of[1]) r_of[0] = r_of[1];
+    const double margin = 0.5 * w->skin * (1.0 + VL_PLATE_BOUND_SLACK);
     size_t full_until = b; /* the block test failed: spheres before this go one by one */
     for (size_t i = b; i < e; i++) {
-        if (skip && i >= full_until && i + PLATE_BLOCK <= e) {
-            if (plates_clear(a, i, zb, zt, r_of, FRIC)) {
+        if (skip && i >= full_until && i % PLATE_BLOCK == 0 && i + PLATE_BLOCK <= e) {
+            if (plates_far(a, i / PLATE_BLOCK, zb, zt, margin, FRIC) ||
+                plates_clear(a, i, zb, zt, r_of, FRIC)) {
                 i += PLATE_BLOCK - 1;
                 continue;
             }

@@ -33,6 +33,9 @@ enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* s
  * forces: the next kick must form them again (vl__forces_reset sets it). A
  * sphere with neither mark has gravity alone and, with predictions, p = v. */
 #define VL_MARK_STALE 2u
+#define VL_PLATE_BLOCK 8             /* slots per block of the plate pass's skip tests */
+#define VL_PLATE_BOUND_SLACK 1e-6    /* relative margin on half the skin in the block bound:
+                                        covers the rounding of any |z| below 1e4 m */
 #define VL_PAIR_TOUCH 16u           /* pair_flags: the pair's spring is nonzero */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
@@ -68,6 +71,10 @@ typedef struct vl_arrays {
     double *free_dvz;       /* half kick of vz with gravity alone, (dt/2)(1/m)(-m g) [m/s]:
                                the free-sphere kick's one read in place of f_z and 1/m */
     double *x0, *y0, *z0;                            /* positions at the last rebuild [m] */
+    /* per block of VL_PLATE_BLOCK slots, at the last rebuild: min z0 - r and
+       max z0 + r [m]; until the next one every z is within half the skin of
+       z0, so a block far enough from both plates cannot touch one */
+    double *plate_lo, *plate_hi;
     double *plate_xi;                                /* history: 2 plates x 3 [m] per particle */
     uint32_t *id;
     uint8_t *species;

@@ -233,6 +233,16 @@ void vl__rebuild(vl_world *w)
     memcpy(a->x0, a->x, n * sizeof(double));
     memcpy(a->y0, a->y, n * sizeof(double));
     memcpy(a->z0, a->z, n * sizeof(double));
+    for (size_t b = 0; b < n; b += VL_PLATE_BLOCK) { /* the plate pass's block bounds */
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t i = b; i < n && i < b + VL_PLATE_BLOCK; i++) {
+            const double r = w->species_radius[a->species[i]];
+            if (!(a->z[i] - r >= lo)) lo = a->z[i] - r; /* a NaN makes the bound fail */
+            if (!(a->z[i] + r <= hi)) hi = a->z[i] + r;
+        }
+        a->plate_lo[b / VL_PLATE_BLOCK] = lo;
+        a->plate_hi[b / VL_PLATE_BLOCK] = hi;
+    }
     w->need_rebuild = false;
     w->counters.rebuilds++;
 }

@@ -30,7 +30,7 @@ extern "C" {
 
 #define VL_VERSION "0.1.0"
 /* Bumped whenever the world memory layout or the snapshot format changes. */
-#define VL_LAYOUT_VERSION 5u
+#define VL_LAYOUT_VERSION 6u
 
 /* The compiler flags that decide the core's arithmetic, as the core was
  * built (same binary, scene and seed give the same bits; other flags may not). */

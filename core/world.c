@@ -103,6 +103,8 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.radius, n, double); TAKE(a.mass, n, double);
     TAKE(a.inv_mass, n, double); TAKE(a.free_dvz, n, double);
     TAKE(a.x0, n, double); TAKE(a.y0, n, double); TAKE(a.z0, n, double);
+    TAKE(a.plate_lo, n / VL_PLATE_BLOCK + 1, double);
+    TAKE(a.plate_hi, n / VL_PLATE_BLOCK + 1, double);
     if (history) TAKE(a.plate_xi, 6 * n, double);
     TAKE(a.id, n, uint32_t); TAKE(a.species, n, uint8_t);
     TAKE(a.image_x, n, int32_t); TAKE(a.image_y, n, int32_t);
