@@ -11,12 +11,17 @@
 #   fig2          fig2 scene (default contact model), 1 period untimed, 2 timed, median of 5
 #   skipping      parity-full (history + every observable, 10 samples per period) against
 #                 parity-noobs (history, no observables); the coulomb and the frictionless kernel
-#                 (no observables) against parity-noobs: 1 period untimed, 1 timed, median of 3
+#                 (no observables) against parity-noobs: 1 period untimed, 1 timed; the four in
+#                 turn, 3 rounds; each row the median round, each ratio the median of the rounds'
+#                 own ratios (the host's load moves over minutes, and a ratio of runs minutes
+#                 apart measured the load)
 #   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
 #                 10,000 steps untimed, 10,000 timed (1/4 period in all); the sizes in turn,
 #                 3 rounds, median round (and the median of the rounds' paired 100x/1x); in
 #                 each round 1x is the median of 15 runs and 10x of 3, so that a run of 0.1 s
 #                 is not one burst of the host's load against 100x's 20 s that average it
+#   lammps        LAMMPS's run.sh one run at a time, 3 rounds, each after a parity run of the
+#                 same protocol: the ratio is also given as the median of the rounds' own ratios
 #   threads       parity at threads = 1 and 2: hashes must be equal
 #   streams       bench_streams: 24 doubles per sphere as 24 arrays or 8 triples, at 1x and 100x
 # The table goes to stdout and to docs/bench/speed.tsv.
@@ -55,10 +60,43 @@ done
 : >"$TMP/rows"
 row parity            parity              --reps $REPS --warm $P --timed $((2 * P))
 row fig2              fig2                --reps $REPS --warm $F --timed $((2 * F))
-row parity-full       parity-full         --reps $SREPS --warm $P --timed $P
-row parity-coulomb    parity-coulomb      --reps $SREPS --warm $P --timed $P
-row parity-frictionless parity-frictionless --reps $SREPS --warm $P --timed $P
-row parity-noobs      parity-noobs        --reps $SREPS --warm $P --timed $P
+# median_round LABEL FILE: of LABEL's rounds in FILE, the median by ns per
+# particle-step, with the rounds' count and their wall min..max
+median_round() {
+  awk -F'\t' -v OFS='\t' -v want="$1" '
+    $1 != want {next}
+    $2 == "FAILED" {failed = $0; next}
+    {n++; ns[n] = $6; line[n] = $0; w = $8 + 0; if (n == 1 || w < lo) lo = w; if (n == 1 || w > hi) hi = w}
+    END {
+      if (failed != "") {print failed; exit}
+      for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (ns[j] < ns[i]) {t = ns[i]; ns[i] = ns[j]; ns[j] = t; t = line[i]; line[i] = line[j]; line[j] = t}
+      split(line[int((n + 1) / 2)], f, "\t")
+      f[5] = n; f[9] = sprintf("%.4g", lo); f[10] = sprintf("%.4g", hi)
+      out = f[1]; for (k = 2; k <= 13; k++) out = out OFS f[k]; print out
+    }' "$2"
+}
+# paired A B FILE: the median over rounds of A's ns per particle-step over
+# B's in the same round, then the rounds' own ratios
+paired() {
+  awk -F'\t' -v a="$1" -v b="$2" '$2 != "FAILED" {ns[$1, $14] = $6; if ($1 == b) r[++n] = $14}
+    END {m = 0; for (i = 1; i <= n; i++) if (ns[a, r[i]] > 0) q[++m] = ns[a, r[i]] / ns[b, r[i]]
+         for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (q[j] < q[i]) {t = q[i]; q[i] = q[j]; q[j] = t}
+         if (m) printf "%.2f (rounds:", m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2
+         for (i = 1; i <= m; i++) printf " %.2f", q[i]; if (m) printf ")"}' "$3"
+}
+: >"$TMP/skip"
+r=1
+while [ "$r" -le "$SREPS" ]; do
+  for c in parity-noobs parity-full parity-coulomb parity-frictionless; do
+    printf '  running %-22s %s, round %s of %s\n' "$c" "$c" "$r" "$SREPS" >&2
+    "$BIN" "$c" --reps 1 --warm $P --timed $P | sed "s/^[^\t]*/$c/;s/\$/\t$r/" >>"$TMP/skip"
+  done
+  r=$((r + 1))
+done
+for c in parity-full parity-coulomb parity-frictionless parity-noobs; do median_round "$c" "$TMP/skip" >>"$TMP/rows"; done
+SKIP_FULL=$(paired parity-noobs parity-full "$TMP/skip")
+SKIP_COU=$(paired parity-coulomb parity-noobs "$TMP/skip")
+SKIP_FR=$(paired parity-frictionless parity-noobs "$TMP/skip")
 # Scaling: the three sizes in turn, one repetition each, for $SREPS rounds, so
 # that the host's changing memory bandwidth falls on every size alike (runs
 # minutes apart differed by 30 % at 100x); each row is the median round, its
@@ -74,37 +112,37 @@ while [ "$r" -le "$SREPS" ]; do
   done
   r=$((r + 1))
 done
-for sc in 1 10 100; do
-  awk -F'\t' -v OFS='\t' -v want="scale-${sc}x" '
-    $1 != want {next}
-    $2 == "FAILED" {failed = $0; next}
-    {n++; ns[n] = $6; line[n] = $0; w = $8 + 0; if (n == 1 || w < lo) lo = w; if (n == 1 || w > hi) hi = w}
-    END {
-      if (failed != "") {print failed; exit}
-      for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (ns[j] < ns[i]) {t = ns[i]; ns[i] = ns[j]; ns[j] = t; t = line[i]; line[i] = line[j]; line[j] = t}
-      split(line[int((n + 1) / 2)], f, "\t")
-      f[5] = n; f[9] = sprintf("%.4g", lo); f[10] = sprintf("%.4g", hi)
-      out = f[1]; for (k = 2; k <= 13; k++) out = out OFS f[k]; print out
-    }' "$TMP/scale" >>"$TMP/rows"
-done
-PAIRED=$(awk -F'\t' '$2 != "FAILED" {ns[$1, $14] = $6; if ($1 == "scale-1x") r[++n] = $14}
-  END {m = 0; for (i = 1; i <= n; i++) if (ns["scale-100x", r[i]] > 0) q[++m] = ns["scale-100x", r[i]] / ns["scale-1x", r[i]]
-       for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (q[j] < q[i]) {t = q[i]; q[i] = q[j]; q[j] = t}
-       if (m) printf "%.2f (rounds:", m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2
-       for (i = 1; i <= m; i++) printf " %.2f", q[i]; if (m) printf ")"}' "$TMP/scale")
+for sc in 1 10 100; do median_round "scale-${sc}x" "$TMP/scale" >>"$TMP/rows"; done
+PAIRED=$(paired scale-100x scale-1x "$TMP/scale")
 
 LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
 if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
   printf '  running %-22s REPS=%s (1 period untimed, 2 timed)\n' lammps "$LAMMPS_REPS" >&2
   [ "$QUICK" = 1 ] && echo "# QUICK=1: LAMMPS still runs its own full protocol"
-  OUT="$TMP/lmp" REPS=$LAMMPS_REPS bash /work/shared/peers/lammps/run.sh >"$TMP/lammps" 2>&1 || true
-  LAMMPS_RATE=$(tail -1 "$TMP/lammps" | awk '/particle-steps\/s/ {print $1}')
+  # one LAMMPS run per round, each after a vlayer run of the same protocol
+  : >"$TMP/lammps"; : >"$TMP/pair_lmp"
+  r=1
+  while [ "$r" -le "$LAMMPS_REPS" ]; do
+    "$BIN" parity --reps 1 --warm $P --timed $((2 * P)) >"$TMP/vl_round"
+    OUT="$TMP/lmp$r" REPS=1 bash /work/shared/peers/lammps/run.sh >"$TMP/lammps_round" 2>&1 || true
+    sed "s/^np1 run 1:/np1 round $r:/" "$TMP/lammps_round" >>"$TMP/lammps"
+    lr=$(tail -1 "$TMP/lammps_round" | awk '/particle-steps\/s/ {print $1}')
+    vw=$(awk -F'\t' '$2 != "FAILED" {print $8}' "$TMP/vl_round")
+    [ -n "$lr" ] && [ -n "$vw" ] && printf '%s\t%s\t%s\n' "$r" "$vw" "$lr" >>"$TMP/pair_lmp"
+    r=$((r + 1))
+  done
+  med() { sort -g | awk '{a[NR] = $1} END {if (NR) print (NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2)}'; }
+  LAMMPS_RATE=$(cut -f3 "$TMP/pair_lmp" | med)
   # LAMMPS's CPU-time rate: its Loop time (wall) times its own "% CPU use"
-  LAMMPS_CPU_RATE=$(for f in "$TMP"/lmp/log.np1.*; do
+  LAMMPS_CPU_RATE=$(for f in "$TMP"/lmp*/log.np1.*; do
       awk '/^Loop time of/ {t = $4; s = $9; n = $12} /% CPU use/ {c = $1 + 0}
-           END {if (c > 0) printf "%.6g\n", n * s / (t * c / 100)}' "$f"; done |
-    sort -g | awk '{a[NR] = $1} END {if (NR) print (NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2)}')
-  sed 's/^/# lammps: /' "$TMP/lammps" | grep -v '^# lammps: # lammps' || true
+           END {if (c > 0) printf "%.6g\n", n * s / (t * c / 100)}' "$f"; done | med)
+  LAMMPS_PAIRED=$(awk -F'\t' '{q[++m] = $2 / $3} END {
+         for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (q[j] < q[i]) {t = q[i]; q[i] = q[j]; q[j] = t}
+         if (m) printf "%.2f (rounds:", m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2
+         for (i = 1; i <= m; i++) printf " %.2f", q[i]; if (m) printf ")"}' "$TMP/pair_lmp")
+  sed 's/^/# lammps: /' "$TMP/lammps" | awk '!seen[$0]++' | grep -v '^# lammps: # lammps\|^# lammps: N=\|LAMMPS, 1 core, median of 1' || true
+  echo "# lammps: $LAMMPS_RATE particle-steps/s (LAMMPS, 1 core, median of $LAMMPS_REPS rounds)"
 fi
 "$BIN" threads --reps $SREPS --warm $SW --timed $ST >"$TMP/threads" || true
 printf '  running %-22s\n' streams >&2
@@ -118,16 +156,17 @@ printf '  running %-22s\n' streams >&2
     {printf "  %-20s %7s %6s %7s %4s %9s %10s %10s %10s..%-10s %7s %6s %s\n", $1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13}' \
     "$TMP/rows"
   echo
-  awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" -v paired="$PAIRED" '
+  awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" -v paired="$PAIRED" -v lp="${LAMMPS_PAIRED:-}" \
+      -v sk_full="$SKIP_FULL" -v sk_cou="$SKIP_COU" -v sk_fr="$SKIP_FR" '
     $1 == "parity" { p = $7; pw = $8 } $1 == "parity-full" { full = $6 }
     $1 == "parity-coulomb" { cou = $6 } $1 == "parity-frictionless" { fr = $6 } $1 == "parity-noobs" { no = $6 }
     $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
     END {
       if (lr != "") {
         printf "  LAMMPS 1 core, same run: %.4g particle-steps/s (wall, median), %.4g (CPU time)\n", lr, lc
-        printf "  vlayer / LAMMPS on lammps-parity, 1 core: %.2f by CPU time, %.2f by wall time\n", p / lc, pw / lr
+        printf "  vlayer / LAMMPS on lammps-parity, 1 core: %.2f by CPU time, %.2f by wall time; paired by round (wall): %s\n", p / lc, pw / lr, lp
       } else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
-      if (full > 0) printf "  skipping: no observables / full = %.2f; kernels against history (no observables): coulomb %.2f, frictionless %.2f (cost per particle-step)\n", no / full, cou / no, fr / no
+      if (full > 0) printf "  skipping (cost per particle-step, median of the ratios paired by round): no observables / full = %s; kernels against history (no observables): coulomb %s, frictionless %s\n", sk_full, sk_cou, sk_fr
       if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x): 10x %.2f, 100x %.2f (bound 1.5); paired by round, 100x: %s\n", s10 / s1, s100 / s1, paired
       if (n100 > 0) printf "  memory at 100x: peak RSS %.0f bytes per particle (bound 1024)\n", rss100 * 1048576 / n100
     }' "$TMP/rows"
