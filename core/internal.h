@@ -41,7 +41,6 @@ enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* s
 #define VL_PLATE_TOP 1
 
 double vl_sphere_volume(double r);
-double vl_scene_skin(const vl_scene *s);
 uint64_t vl_hash_bytes(uint64_t h, const void *p, size_t n);
 /* vsnprintf into a message buffer that may be NULL (scene.c). */
 void vl__set_msg(char *msg, size_t len, const char *fmt, ...)

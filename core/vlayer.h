@@ -185,6 +185,8 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t msg_len);
 int64_t vl_scene_count(const vl_scene *s, int species);
 /* dt actually used [s]. */
 double vl_scene_dt(const vl_scene *s);
+/* Neighbour skin actually used [m]: numerics.skin, or the automatic one. */
+double vl_scene_skin(const vl_scene *s);
 /* A 64-bit hash of every field that affects the physics. */
 uint64_t vl_scene_hash(const vl_scene *s);
 

@@ -28,6 +28,8 @@
 #define THERMO_ROWS_TARGET 20  /* at least this many thermo rows in a short run */
 #define CHUNK_STEPS 256        /* steps between checks for signals and progress */
 #define PROGRESS_TTY_S 0.2     /* tty bar refresh [s] */
+#define SKIN_HINT_STEPS 20     /* rebuilds more often than this many steps: suggest a larger skin */
+#define SKIN_HINT_MIN_STEPS 2000 /* ... in a run at least this long */
 #define PROGRESS_PLAIN_S 10.0  /* plain progress lines at most this often [s] ... */
 #define PROGRESS_PLAIN_FRACTION 0.1 /* ... and at every tenth of the run */
 
@@ -325,6 +327,7 @@ typedef struct run {
     hl_text thermo;           /* thermo rows so far (also kept in checkpoints) */
     hl_text record;           /* record.txt (--hash-every) */
     uint64_t start_step;
+    uint64_t start_rebuilds; /* the neighbour list's, when this process began */
     const char *resumed_from;
 } run;
 
@@ -602,6 +605,7 @@ static int run_main(run *r)
         hl_thermo_row(&r->thermo, r->w);
     }
     r->start_step = vl_world_steps(r->w);
+    r->start_rebuilds = vl_world_counters(r->w).rebuilds;
     if (r->a.hash_every) {
         char head[SCENE_TEXT_MAX + 512];
         size_t n = vl_record_write_header(&r->scene, r->a.hash_every, head, sizeof head);
@@ -642,12 +646,19 @@ static int run_main(run *r)
            r->scene.threads, done, np);
     printf("final_hash %016" PRIx64 "\n", vl_world_hash(r->w));
     printf("particle_steps_per_s %.4g\n", rate);
+    const uint64_t rebuilds = vl_world_counters(r->w).rebuilds - r->start_rebuilds;
+    printf("neighbour_rebuilds %" PRIu64 "\n", rebuilds);
     fflush(stdout);
+    if (done >= SKIN_HINT_MIN_STEPS && (double)done < SKIN_HINT_STEPS * (double)rebuilds)
+        fprintf(stderr, "vlayer-headless: note: the neighbour list was rebuilt every %.1f steps "
+                "(numerics.skin = %g m); a larger skin tests more pairs per step but rebuilds less "
+                "often and may run faster (same physics, other bits; README, Speed)\n",
+                (double)done / (double)rebuilds, vl_scene_skin(&r->scene));
 
     const vl_status *st = vl_world_status(r->w);
     hl_result res = { .preset_path = r->preset_path, .sets = r->a.sets, .n_sets = r->a.n_sets,
                       .scene_text = r->scene_text, .out_dir = r->out_dir, .wall_s = wall,
-                      .loop_s = loop_s, .steps_done = done, .rate = rate,
+                      .loop_s = loop_s, .steps_done = done, .rebuilds = rebuilds, .rate = rate,
                       .resumed_from = r->resumed_from, .status = st };
     if (r->a.hash_every) record_event(r, VL_RECORD_END);
     if (hl_write_outputs(r->w, &res, &r->thermo, r->a.hash_every ? &r->record : NULL, msg, sizeof msg))

@@ -278,6 +278,7 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     json_num(f, "wall_s", r->wall_s, 1);
     json_num(f, "loop_s", r->loop_s, 1);
     fprintf(f, "  \"steps_this_process\": %" PRIu64 ",\n", r->steps_done);
+    fprintf(f, "  \"rebuilds_this_process\": %" PRIu64 ",\n", r->rebuilds);
     json_num(f, "particle_steps_per_s", r->rate, 1);
     fprintf(f, "  \"threads\": %d,\n", s->threads);
     fprintf(f, "  \"samples\": %" PRIu64 ",\n", vl_obs_samples(w));

@@ -33,6 +33,7 @@ typedef struct hl_result {
     const char *out_dir;
     double wall_s, loop_s;    /* this process [s] */
     uint64_t steps_done;      /* by this process */
+    uint64_t rebuilds;        /* of the neighbour list, by this process */
     double rate;              /* particle-steps per second */
     const char *resumed_from; /* NULL unless --resume */
     const vl_status *status;

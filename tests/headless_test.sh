@@ -109,6 +109,14 @@ grep -q '^vlayer-headless [0-9]' "$T/run1.log" && grep -q '^seed 1$' "$T/run1.lo
   grep -q '^Step Time_s ' "$T/run1.log" && grep -q '^Loop time of [0-9.e+-]* on 1 threads for 3000 steps with 976 atoms$' "$T/run1.log" &&
   grep -q '^final_hash [0-9a-f]\{16\}$' "$T/run1.log" && grep -q '^particle_steps_per_s [0-9]' "$T/run1.log" &&
   ok || bad "log lacks the header, Step line, Loop time, final_hash or particle_steps_per_s: $(head -c 600 "$T/run1.log")"
+# the rebuild count, in the log and the manifest alike
+nr=$(sed -n 's/^neighbour_rebuilds //p' "$T/run1.log")
+[ -n "$nr" ] && [ "$nr" -gt 0 ] && grep -q "\"rebuilds_this_process\": $nr," "$T/run1/manifest.json" &&
+  ok || bad "log and manifest disagree on neighbour_rebuilds (log: '$nr')"
+# a skin crossed within a few steps draws the note suggesting a larger one; the preset's does not
+"$H" $P --steps 2000 --set numerics.skin=0.01mm --out "$T/thin-skin" --quiet >"$T/thin.log" 2>"$T/thin.err" &&
+  grep -q 'note: the neighbour list was rebuilt every [0-9.]* steps (numerics.skin = 1e-05 m)' "$T/thin.err" &&
+  ok || bad "a 0.01 mm skin ran without the larger-skin note: $(head -c 300 "$T/thin.err")"
 
 if python3 - "$T/run1" "$T/run1.log" <<'EOF'
 import json, sys, math
