@@ -24,6 +24,7 @@
  * row, so the sums run in the serial order. */
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -198,7 +199,12 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
     for (int k = 1; k < w->n_species; k++)
         if (w->species_radius[k] > r_of[1]) r_of[1] = w->species_radius[k];
     if (w->n_species > 2 && r_of[0] < r_of[1]) r_of[0] = r_of[1];
-    const double margin = 0.5 * w->skin * (1.0 + VL_PLATE_BOUND_SLACK);
+    /* plates_far's margin: half the skin, and the rounding of z0 - r and of
+       the differences, at most a few ulps of the plates' |z| (a sphere that
+       far outside the plates is not skipped: its bound is below zb) */
+    const double r_max = r_of[0] > r_of[1] ? r_of[0] : r_of[1];
+    const double margin = 0.5 * w->skin * (1.0 + VL_PLATE_BOUND_SLACK) +
+                          VL_PLATE_BOUND_ULPS * DBL_EPSILON * (fabs(zb) + fabs(zt) + r_max);
     size_t full_until = b; /* the block test failed: spheres before this go one by one */
     for (size_t i = b; i < e; i++) {
         if (skip && i >= full_until && i % PLATE_BLOCK == 0 && i + PLATE_BLOCK <= e) {

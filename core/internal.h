@@ -35,7 +35,8 @@ enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* s
 #define VL_MARK_STALE 2u
 #define VL_PLATE_BLOCK 8             /* slots per block of the plate pass's skip tests */
 #define VL_PLATE_BOUND_SLACK 1e-6    /* relative margin on half the skin in the block bound:
-                                        covers the rounding of any |z| below 1e4 m */
+                                        the rounding of the drift's displacement test */
+#define VL_PLATE_BOUND_ULPS 8.0      /* ... and of z0 - r and the differences, in ulps of |z| */
 #define VL_PAIR_TOUCH 16u           /* pair_flags: the pair's spring is nonzero */
 #define VL_PLATE_BOTTOM 0
 #define VL_PLATE_TOP 1
