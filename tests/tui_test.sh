@@ -198,6 +198,21 @@ if [ -x "$HEADLESS" ]; then
     awk 'BEGIN { n = 0 } /^step [0-9]+ hash / { n++; if (n == 2) { d = substr($4, 16, 1); $4 = substr($4, 1, 15) (d == "0" ? "1" : "0") } } { print }' "$R" >"$TMP/bad.rec"
     (cd "$TMP" && "$HEADLESS" --replay "$TMP/bad.rec" >"$TMP/bad.out" 2>&1); rc=$?
     if [ $rc = 3 ] && grep -q 'diverged' "$TMP/bad.out"; then ok "an altered hash is caught (status 3)"; else bad "an altered hash is caught (status 3, got $rc)" "$(cat "$TMP/bad.out")"; fi
+    # a reset while recording ends that seed's file and goes on in a new one
+    start rec2 --record "$TMP/reset.rec" --seed 5 --max-frames 100000
+    wait_for 'steps/s' >/dev/null
+    sleep 1; T send-keys -t vl 'r'
+    wait_for 'reset with seed 6' >/dev/null; sleep 1
+    T send-keys -t vl 'q'
+    wait_file "$TMP/rec2.exit"
+    if grep -q '^seed 5$' "$TMP/reset.rec" 2>/dev/null && grep -q '^end [0-9]* hash ' "$TMP/reset.rec" &&
+       grep -q '^seed 6$' "$TMP/reset.rec.2" 2>/dev/null && grep -q '^end [0-9]* hash ' "$TMP/reset.rec.2" &&
+       (cd "$TMP" && "$HEADLESS" --replay "$TMP/reset.rec.2" >"$TMP/replay2.out" 2>&1) &&
+       (cd "$TMP" && "$HEADLESS" --replay "$TMP/reset.rec" >>"$TMP/replay2.out" 2>&1); then
+        ok "a reset while recording: seed 5's file ends, seed 6's goes on in reset.rec.2, both replay"
+    else
+        bad "a reset while recording: two files that replay" "$(ls "$TMP"; cat "$TMP/replay2.out" 2>/dev/null | tail -5)"
+    fi
 else
     bad "record and replay: $HEADLESS not built"
 fi

@@ -147,7 +147,10 @@ static int world_open(tui_app *a)
 
 int tui_reset(tui_app *a, uint64_t seed)
 {
-    if (a->record) tui_record_toggle(a); /* a recording is of one seed */
+    /* a recording is of one seed: this one's ends here, the new seed's
+       goes on in a file of its own */
+    const bool recording = a->record != NULL;
+    if (recording) tui_record_toggle(a);
     vl_world_destroy(a->w);
     a->w = NULL;
     a->scene.seed = seed;
@@ -164,6 +167,12 @@ int tui_reset(tui_app *a, uint64_t seed)
         return rc;
     }
     tui_note(a, "reset with seed %llu", (unsigned long long)seed);
+    if (recording) {
+        tui_record_toggle(a);
+        if (a->record)
+            tui_note(a, "reset with seed %llu, recording to %s", (unsigned long long)seed,
+                     a->record_open_path);
+    }
     return 0;
 }
 
