@@ -652,7 +652,7 @@ static int run_main(run *r)
     if (done >= SKIN_HINT_MIN_STEPS && (double)done < SKIN_HINT_STEPS * (double)rebuilds)
         fprintf(stderr, "vlayer-headless: note: the neighbour list was rebuilt every %.1f steps "
                 "(numerics.skin = %g m); a larger skin tests more pairs per step but rebuilds less "
-                "often and may run faster (same physics, other bits; README, Speed)\n",
+                "often and may run faster (same physics, other bits)\n",
                 (double)done / (double)rebuilds, vl_scene_skin(&r->scene));
 
     const vl_status *st = vl_world_status(r->w);
