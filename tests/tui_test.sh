@@ -14,6 +14,9 @@ BIN=$BUILD/vlayer
 HEADLESS=$BUILD/vlayer-headless
 COLS=110 ROWS=34            # the pane [characters]
 WAIT_S=20                   # longest wait for a screen condition [s]
+# under ASan + UBSan the TUI steps ~30x slower: the preset's 1 s warmup before
+# the first sample then takes ~30 s of wall time on a loaded host
+[ "${VL_SANITIZE:-0}" = 1 ] && WAIT_S=90
 
 command -v tmux >/dev/null || { echo "tui_test: tmux not installed"; exit 1; }
 [ -x "$BIN" ] || { echo "tui_test: $BIN not built"; exit 1; }
