@@ -75,14 +75,16 @@ median_round() {
       out = f[1]; for (k = 2; k <= 13; k++) out = out OFS f[k]; print out
     }' "$2"
 }
-# paired A B FILE: the median over rounds of A's ns per particle-step over
-# B's in the same round, then the rounds' own ratios
+# summary: ratios on stdin, one per line -> "median (rounds: r1 r2 ...)", sorted
+summary() {
+  sort -g | awk '{q[++m] = $1} END {
+    if (m) printf "%.2f (rounds:", m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2
+    for (i = 1; i <= m; i++) printf " %.2f", q[i]; if (m) printf ")"}'
+}
+# paired A B FILE: A's ns per particle-step over B's in the same round, summarised
 paired() {
   awk -F'\t' -v a="$1" -v b="$2" '$2 != "FAILED" {ns[$1, $14] = $6; if ($1 == b) r[++n] = $14}
-    END {m = 0; for (i = 1; i <= n; i++) if (ns[a, r[i]] > 0) q[++m] = ns[a, r[i]] / ns[b, r[i]]
-         for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (q[j] < q[i]) {t = q[i]; q[i] = q[j]; q[j] = t}
-         if (m) printf "%.2f (rounds:", m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2
-         for (i = 1; i <= m; i++) printf " %.2f", q[i]; if (m) printf ")"}' "$3"
+    END {for (i = 1; i <= n; i++) if (ns[a, r[i]] > 0) printf "%.6g\n", ns[a, r[i]] / ns[b, r[i]]}' "$3" | summary
 }
 : >"$TMP/skip"
 r=1
@@ -137,10 +139,7 @@ if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shar
   LAMMPS_CPU_RATE=$(for f in "$TMP"/lmp*/log.np1.*; do
       awk '/^Loop time of/ {t = $4; s = $9; n = $12} /% CPU use/ {c = $1 + 0}
            END {if (c > 0) printf "%.6g\n", n * s / (t * c / 100)}' "$f"; done | med)
-  LAMMPS_PAIRED=$(awk -F'\t' '{q[++m] = $2 / $3} END {
-         for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (q[j] < q[i]) {t = q[i]; q[i] = q[j]; q[j] = t}
-         if (m) printf "%.2f (rounds:", m % 2 ? q[(m + 1) / 2] : (q[m / 2] + q[m / 2 + 1]) / 2
-         for (i = 1; i <= m; i++) printf " %.2f", q[i]; if (m) printf ")"}' "$TMP/pair_lmp")
+  LAMMPS_PAIRED=$(awk -F'\t' '{printf "%.6g\n", $2 / $3}' "$TMP/pair_lmp" | summary)
   sed 's/^/# lammps: /' "$TMP/lammps" | awk '!seen[$0]++' | grep -v '^# lammps: # lammps\|^# lammps: N=\|LAMMPS, 1 core, median of 1' || true
   echo "# lammps: $LAMMPS_RATE particle-steps/s (LAMMPS, 1 core, median of $LAMMPS_REPS rounds)"
 fi
@@ -159,7 +158,6 @@ printf '  running %-22s\n' streams >&2
   awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" -v paired="$PAIRED" -v lp="${LAMMPS_PAIRED:-}" \
       -v sk_full="$SKIP_FULL" -v sk_cou="$SKIP_COU" -v sk_fr="$SKIP_FR" '
     $1 == "parity" { p = $7; pw = $8 } $1 == "parity-full" { full = $6 }
-    $1 == "parity-coulomb" { cou = $6 } $1 == "parity-frictionless" { fr = $6 } $1 == "parity-noobs" { no = $6 }
     $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
     END {
       if (lr != "") {
