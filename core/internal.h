@@ -214,11 +214,6 @@ void vl__obs_power(vl_world *w);
  * [J] (pairs, plates relative to their motion, drive, drag) and
  * dt^2/8 sum |F|^2/m + |T|^2/I [J]. */
 void vl__obs_power_sums(const vl_world *w, double half_J[4], double *q_J);
-/* Adds the pair counts of projected distances (minimum image, points inside
- * the box) into hist[k], bin k = [k bin, (k+1) bin); same: a and b are one set. */
-void vl__gr_count(const double *xa, const double *ya, size_t na, const double *xb,
-                  const double *yb, size_t nb, bool same, double lx, double ly, double bin,
-                  size_t nbins, double *hist);
 /* Ideal-gas expectation of the count in bin k (pair density times ring area). */
 double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double bin, size_t k);
 /* The depletion fit on given bins: ln G = c1 V_ov(r), 2 rl < r < 2 rl + 2 rs. */

@@ -203,24 +203,78 @@ uint64_t vl_obs_samples(const vl_world *w)
 
 /* ------------------------------------------------------------------ G(r) */
 
-void vl__gr_count(const double *xa, const double *ya, size_t na, const double *xb,
-                  const double *yb, size_t nb, bool same, double lx, double ly, double bin,
-                  size_t nbins, double *hist)
+/* Pairs within a cutoff of projected points, in the box (minimum image): a
+ * set a against a set b, or (same) a set with itself, each pair once. With
+ * a grid (cells at least the cutoff wide, three or more a side, points
+ * sorted by cell within their species) only neighbouring cells are
+ * compared; without, every pair. Either way a pair's dx, dy and r^2 have the
+ * same bits (the minimum image of xj - xi is minus that of xi - xj), so
+ * counts and clusters do not depend on the path. */
+typedef struct obs_points {
+    const double *x, *y;
+    size_t n;
+    const uint32_t *cell_start; /* [ncx ncy + 1] into x, y, or NULL: no grid */
+} obs_points;
+
+typedef struct obs_grid {
+    int ncx, ncy;
+} obs_grid;
+
+typedef void (*pair_visit)(void *ctx, size_t i, size_t j, double r2);
+
+static inline double min_image(double d, double l, double h)
 {
-    const double rmax = bin * (double)nbins, rmax2 = rmax * rmax, inv_bin = 1.0 / bin;
+    if (d > h) return d - l;
+    if (d < -h) return d + l;
+    return d;
+}
+
+/* Points [ib, ie) of a against [jb, je) of b. */
+static void visit_range(const obs_points *a, size_t ib, size_t ie, const obs_points *b, size_t jb,
+                        size_t je, bool same_cell, double lx, double ly, double rc2, pair_visit fn,
+                        void *ctx)
+{
     const double hx = 0.5 * lx, hy = 0.5 * ly;
-    for (size_t i = 0; i < na; i++) {
-        const double xi = xa[i], yi = ya[i];
-        for (size_t j = same ? i + 1 : 0; j < nb; j++) {
-            double dx = xb[j] - xi, dy = yb[j] - yi;
-            if (dx > hx) dx -= lx; else if (dx < -hx) dx += lx;
-            if (dy > hy) dy -= ly; else if (dy < -hy) dy += ly;
-            double r2 = dx * dx + dy * dy;
-            if (r2 >= rmax2) continue;
-            size_t k = (size_t)(sqrt(r2) * inv_bin);
-            if (k < nbins) hist[k] += 1.0;
+    for (size_t i = ib; i < ie; i++) {
+        const double xi = a->x[i], yi = a->y[i];
+        for (size_t j = same_cell ? i + 1 : jb; j < je; j++) {
+            const double dx = min_image(b->x[j] - xi, lx, hx), dy = min_image(b->y[j] - yi, ly, hy);
+            const double r2 = dx * dx + dy * dy;
+            if (r2 < rc2) fn(ctx, i, j, r2);
         }
     }
+}
+
+static void visit_pairs(const obs_points *a, const obs_points *b, bool same, const obs_grid *g,
+                        double lx, double ly, double rc2, pair_visit fn, void *ctx)
+{
+    if (!a->cell_start || !b->cell_start) {
+        visit_range(a, 0, a->n, b, 0, b->n, same, lx, ly, rc2, fn, ctx);
+        return;
+    }
+    /* same set: the cell itself and half the stencil; else all nine */
+    static const int half[4][2] = { { 1, 0 }, { -1, 1 }, { 0, 1 }, { 1, 1 } };
+    for (int cy = 0; cy < g->ncy; cy++)
+        for (int cx = 0; cx < g->ncx; cx++) {
+            const int c = cy * g->ncx + cx;
+            const size_t ib = a->cell_start[c], ie = a->cell_start[c + 1];
+            if (ib == ie) continue;
+            const int cells = same ? 5 : 9;
+            for (int k = 0; k < cells; k++) {
+                int ox, oy;
+                if (same) {
+                    ox = k == 0 ? 0 : half[k - 1][0];
+                    oy = k == 0 ? 0 : half[k - 1][1];
+                } else {
+                    ox = k % 3 - 1;
+                    oy = k / 3 - 1;
+                }
+                const int nx = (cx + ox + g->ncx) % g->ncx, ny = (cy + oy + g->ncy) % g->ncy;
+                const int d = ny * g->ncx + nx;
+                visit_range(a, ib, ie, b, b->cell_start[d], b->cell_start[d + 1],
+                            same && k == 0, lx, ly, rc2, fn, ctx);
+            }
+        }
 }
 
 double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double bin, size_t k)
@@ -231,17 +285,53 @@ double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double
     return pairs * ring / (lx * ly);           /* expected count for an ideal gas */
 }
 
+/* The grid's cells are this much wider than the cutoff: a centre within
+ * rounding of a cell edge may be put in the cell beside it */
+#define GRID_WIDTH_SLACK 1e-9
+
+static double seg_cutoff(const vl_world *w);
+
+/* The cutoff the sample's pair searches need [m]. */
+static double pair_cutoff(const vl_world *w, const obs_layout *L)
+{
+    const vl_measure *m = &w->scene.measure;
+    double rc = 0.0;
+    if (L->q_gr >= 0) rc = m->gr_bin_m * (double)L->gr_bins;
+    if (L->q_seg >= 0 && seg_cutoff(w) > rc) rc = seg_cutoff(w);
+    return rc;
+}
+
 /* Projected centres wrapped into the box, grouped by species (start[k]..start[k+1]),
- * into the engine's scratch (gx: n doubles, gy: n more). */
-static void gather(vl_world *w, const obs_layout *L)
+ * into the engine's scratch (gx: n doubles, gy: n more), and, where the box
+ * holds three or more cells of the cutoff a side, sorted by cell within each
+ * species: *g gets the grid and cells[k] species k's cell offsets (scratch
+ * beyond gx, gy: 2 n doubles of staging, n cell numbers, the offsets in the
+ * rest), else cells[k] = NULL. The tests' shortcuts_off takes no grid. */
+static void gather(vl_world *w, const obs_layout *L, obs_grid *g,
+                   const uint32_t *cells[VL_MAX_SPECIES])
 {
     const vl_arrays *a = &w->a;
-    double *gx = w->a.scratch, *gy = w->a.scratch + L->n;
+    const size_t n = L->n;
+    double *gx = w->a.scratch, *gy = w->a.scratch + n;
     size_t *start = PTR(w, L->o_gstart, size_t);
     size_t fill[VL_MAX_SPECIES + 1];
     memset(start, 0, (VL_MAX_SPECIES + 1) * sizeof(size_t));
     for (size_t i = 0; i < w->n; i++) start[a->species[i] + 1]++;
     for (int k = 0; k < L->ns; k++) start[k + 1] += start[k];
+    for (int k = 0; k < VL_MAX_SPECIES; k++) cells[k] = NULL;
+
+    const double rc = pair_cutoff(w, L) * (1.0 + GRID_WIDTH_SLACK);
+    long ncx = rc > 0.0 ? (long)floor(w->lx / rc) : 0, ncy = rc > 0.0 ? (long)floor(w->ly / rc) : 0;
+    /* the offsets of every species fit in the scratch left: ns (cells + 1) <= 3 n */
+    const double most = 3.0 * (double)n / (double)L->ns - 1.0;
+    if ((double)ncx * (double)ncy > most) {
+        const double f = sqrt(most / ((double)ncx * (double)ncy));
+        ncx = (long)floor((double)ncx * f);
+        ncy = (long)floor((double)ncy * f);
+    }
+    const bool grid = !w->shortcuts_off && ncx >= 3 && ncy >= 3;
+    /* without a grid the centres go straight to gx, gy */
+    double *sx = grid ? w->a.scratch + 2 * n : gx, *sy = grid ? w->a.scratch + 3 * n : gy;
     for (int k = 0; k <= L->ns; k++) fill[k] = start[k];
     /* storage order within a species: pair counts and clusters are integers,
      * so the results do not depend on it */
@@ -251,21 +341,74 @@ static void gather(vl_world *w, const obs_layout *L)
         double y = a->y[i] - w->ly * floor(a->y[i] / w->ly);
         if (x >= w->lx) x -= w->lx;
         if (y >= w->ly) y -= w->ly;
-        gx[d] = x;
-        gy[d] = y;
+        sx[d] = x;
+        sy[d] = y;
+    }
+    if (!grid) return;
+    g->ncx = (int)ncx;
+    g->ncy = (int)ncy;
+    const size_t nc = (size_t)(ncx * ncy);
+    uint32_t *cell_of = (uint32_t *)(void *)(w->a.scratch + 4 * n);
+    uint32_t *offsets = cell_of + n;
+    const double inv_wx = (double)ncx / w->lx, inv_wy = (double)ncy / w->ly;
+    for (size_t i = 0; i < n; i++) {
+        long cx = (long)(sx[i] * inv_wx), cy = (long)(sy[i] * inv_wy);
+        if (cx >= ncx) cx = ncx - 1;
+        if (cy >= ncy) cy = ncy - 1;
+        cell_of[i] = (uint32_t)(cy * ncx + cx);
+    }
+    /* counting sort by cell, species by species */
+    for (int k = 0; k < L->ns; k++) {
+        uint32_t *cs = offsets + (size_t)k * (nc + 1);
+        memset(cs, 0, (nc + 1) * sizeof(uint32_t));
+        for (size_t i = start[k]; i < start[k + 1]; i++) cs[cell_of[i] + 1]++;
+        for (size_t c = 0; c < nc; c++) cs[c + 1] += cs[c];
+        for (size_t i = start[k]; i < start[k + 1]; i++) {
+            size_t d = start[k] + cs[cell_of[i]]++;
+            gx[d] = sx[i];
+            gy[d] = sy[i];
+        }
+        /* the increments left each offset at the next cell's: shift back */
+        memmove(cs + 1, cs, nc * sizeof(uint32_t));
+        cs[0] = 0;
+        cells[k] = cs;
     }
 }
 
-static void sample_gr(vl_world *w, const obs_layout *L, double *cur)
+/* The points of species k as gathered. */
+static obs_points points_of(const vl_world *w, const obs_layout *L, const uint32_t *cells[], int k)
 {
-    const double *gx = w->a.scratch, *gy = w->a.scratch + L->n;
     const size_t *start = PTR(w, L->o_gstart, size_t);
+    obs_points p = { w->a.scratch + start[k], w->a.scratch + L->n + start[k],
+                     start[k + 1] - start[k], cells[k] };
+    return p;
+}
+
+typedef struct gr_visit {
+    double *hist;
+    double inv_bin;
+    size_t nbins;
+} gr_visit;
+
+static void gr_add(void *ctx, size_t i, size_t j, double r2)
+{
+    (void)i, (void)j;
+    gr_visit *v = ctx;
+    size_t k = (size_t)(sqrt(r2) * v->inv_bin);
+    if (k < v->nbins) v->hist[k] += 1.0;
+}
+
+static void sample_gr(vl_world *w, const obs_layout *L, const obs_grid *g,
+                      const uint32_t *cells[], double *cur)
+{
     const vl_measure *m = &w->scene.measure;
+    const double rmax = m->gr_bin_m * (double)L->gr_bins;
     for (int p = 0; p < L->gr_pairs; p++) {
         int a = L->pair_a[p], b = L->pair_b[p];
-        vl__gr_count(gx + start[a], gy + start[a], start[a + 1] - start[a], gx + start[b],
-                     gy + start[b], start[b + 1] - start[b], a == b, w->lx, w->ly, m->gr_bin_m,
-                     L->gr_bins, cur + L->q_gr + (long)((size_t)p * L->gr_bins));
+        obs_points pa = points_of(w, L, cells, a), pb = points_of(w, L, cells, b);
+        gr_visit v = { cur + L->q_gr + (long)((size_t)p * L->gr_bins), 1.0 / m->gr_bin_m,
+                       L->gr_bins };
+        visit_pairs(&pa, &pb, a == b, g, w->lx, w->ly, rmax * rmax, gr_add, &v);
     }
 }
 
@@ -286,27 +429,31 @@ static double seg_cutoff(const vl_world *w)
     return 2.0 * w->species_radius[LARGE] + 2.0 * rs;
 }
 
-static void sample_segregation(vl_world *w, const obs_layout *L, double *fraction,
-                               double *neighbours)
+typedef struct seg_visit {
+    uint32_t *parent;
+    uint64_t links;
+} seg_visit;
+
+static void seg_link(void *ctx, size_t i, size_t j, double r2)
 {
-    const double *gx = w->a.scratch, *gy = w->a.scratch + L->n;
-    const size_t *start = PTR(w, L->o_gstart, size_t);
+    (void)r2;
+    seg_visit *v = ctx;
+    v->links++;
+    uint32_t ri = root(v->parent, (uint32_t)i), rj = root(v->parent, (uint32_t)j);
+    if (ri != rj) v->parent[ri < rj ? rj : ri] = ri < rj ? ri : rj;
+}
+
+static void sample_segregation(vl_world *w, const obs_layout *L, const obs_grid *g,
+                               const uint32_t *cells[], double *fraction, double *neighbours)
+{
     uint32_t *parent = PTR(w, L->o_parent, uint32_t);
-    const size_t nl = start[1] - start[0];
-    const double *x = gx + start[0], *y = gy + start[0];
-    const double rc = seg_cutoff(w), rc2 = rc * rc, hx = 0.5 * w->lx, hy = 0.5 * w->ly;
+    const obs_points large = points_of(w, L, cells, LARGE);
+    const size_t nl = large.n;
+    const double rc = seg_cutoff(w);
     for (size_t i = 0; i < nl; i++) parent[i] = (uint32_t)i;
-    uint64_t links = 0;
-    for (size_t i = 0; i < nl; i++)
-        for (size_t j = i + 1; j < nl; j++) {
-            double dx = x[j] - x[i], dy = y[j] - y[i];
-            if (dx > hx) dx -= w->lx; else if (dx < -hx) dx += w->lx;
-            if (dy > hy) dy -= w->ly; else if (dy < -hy) dy += w->ly;
-            if (dx * dx + dy * dy >= rc2) continue;
-            links++;
-            uint32_t ri = root(parent, (uint32_t)i), rj = root(parent, (uint32_t)j);
-            if (ri != rj) parent[ri < rj ? rj : ri] = ri < rj ? ri : rj;
-        }
+    seg_visit v = { parent, 0 };
+    visit_pairs(&large, &large, true, g, w->lx, w->ly, rc * rc, seg_link, &v);
+    const uint64_t links = v.links;
     uint32_t *size = parent + nl; /* members per root */
     memset(size, 0, nl * sizeof(uint32_t));
     size_t best = 0;
@@ -316,6 +463,9 @@ static void sample_segregation(vl_world *w, const obs_layout *L, double *fractio
     }
     *fraction = nl ? (double)best / (double)nl : NAN;
     *neighbours = nl ? 2.0 * (double)links / (double)nl : NAN;
+    /* the forest depends on the order the links came in (the clusters do
+       not): cleared, the workspace hashes the same on every path */
+    memset(parent, 0, 2 * nl * sizeof(uint32_t));
 }
 
 /* --------------------------------------------------------------- the MSD */
@@ -415,8 +565,10 @@ void vl__obs_sample(vl_world *w)
     row[VL_COL_TIME] = (double)w->step * w->dt;
     const int ns = L.ns;
 
-    if (L.gather) gather(w, &L);
-    if (L.q_gr >= 0) sample_gr(w, &L, cur);
+    obs_grid grid = { 0, 0 };
+    const uint32_t *cells[VL_MAX_SPECIES];
+    if (L.gather) gather(w, &L, &grid, cells);
+    if (L.q_gr >= 0) sample_gr(w, &L, &grid, cells, cur);
 
     /* per-species kinetic sums: m (vx^2 + vy^2), m vz^2, counts */
     double kxy[VL_MAX_SPECIES] = { 0 }, kz[VL_MAX_SPECIES] = { 0 }, cnt[VL_MAX_SPECIES] = { 0 };
@@ -483,7 +635,7 @@ void vl__obs_sample(vl_world *w)
     }
     if (L.q_seg >= 0) {
         double f, nb;
-        sample_segregation(w, &L, &f, &nb);
+        sample_segregation(w, &L, &grid, cells, &f, &nb);
         H->seg_fraction = f;
         H->seg_neighbours = nb;
         cur[L.q_seg] += f;

@@ -477,6 +477,55 @@ static void test_energy_shortcut_for_free_spheres_keeps_every_bit(void **state)
     vt_world_free(&t);
 }
 
+/* The pair searches of a sample (G(r) of every pair type, the clusters)
+ * compare neighbouring cells of a grid where the box holds three or more
+ * cells of the cutoff a side: the counts, clusters and the whole state keep
+ * the bits of the search over every pair (the tests' shortcuts_off), in
+ * boxes of 3 x 5 and 6 x 6 cells, with the layer clustering (no drive). */
+static void grid_matches_every_pair(double lx, double ly, int64_t nl, int64_t ns)
+{
+    vl_scene s = vt_scene_counts(nl, ns);
+    s.lx_m = lx;
+    s.ly_m = ly;
+    s.measure.gr = VL_GR_ALL;
+    s.measure.segregation = 1;
+    s.measure.sample_every = 20;
+    s.warmup_s = 0.0;
+    s.initial_speed_m_s = 0.3;
+    vt_world on = vt_world_must(&s), off = vt_world_must(&s);
+    off.w->shortcuts_off = true;
+    for (int k = 0; k < 10; k++) {
+        assert_int_equal(vl_world_step(on.w, 200), VL_OK);
+        assert_int_equal(vl_world_step(off.w, 200), VL_OK);
+        vl_obs_segregation a, b;
+        assert_int_equal(vl_obs_get_segregation(on.w, &a), VL_OK);
+        assert_int_equal(vl_obs_get_segregation(off.w, &b), VL_OK);
+        assert_memory_equal(&a, &b, sizeof a);
+        assert_true(vl__obs_hash(on.w, 0) == vl__obs_hash(off.w, 0));
+    }
+    /* G(r) of the unlike pairs: counted, to the last bin */
+    enum { BINS = 200 }; /* gr_rmax / gr_bin of the default scene */
+    double r[BINS], G[BINS], G_err[BINS];
+    assert_int_equal(vl_obs_get_gr(on.w, 0, 1, r, G, G_err, BINS), VL_OK);
+    assert_true(G[BINS - 1] > 0.0);
+    vl_obs_segregation seg;
+    assert_int_equal(vl_obs_get_segregation(on.w, &seg), VL_OK);
+    printf("  %.0f x %.0f mm, %lld + %lld spheres, %llu samples: L-L neighbours %.3f, the same bits\n",
+           lx * 1e3, ly * 1e3, (long long)nl, (long long)ns,
+           (unsigned long long)vl_obs_samples(on.w), seg.neighbours_avg.mean);
+    assert_true(seg.neighbours_avg.mean > 0.0);
+    assert_true(vl_world_hash(on.w) == vl_world_hash(off.w));
+    vt_world_free(&on);
+    vt_world_free(&off);
+}
+
+static void test_gr_and_clusters_by_grid_keep_the_bits_of_every_pair(void **state)
+{
+    (void)state;
+    grid_matches_every_pair(0.064, 0.105, 40, 300);
+    grid_matches_every_pair(0.125, 0.125, 120, 800);
+}
+
 /* The series keeps its capacity by dropping every other row: times stay
  * evenly spaced and the last row is recent. */
 static void test_series_coarsens_when_full(void **state)
@@ -510,6 +559,7 @@ int main(void)
         cmocka_unit_test(test_energy_residual_is_gravity_dt2_boundary_term),
         cmocka_unit_test(test_elastic_layer_energy_error_is_second_order),
         cmocka_unit_test(test_energy_shortcut_for_free_spheres_keeps_every_bit),
+        cmocka_unit_test(test_gr_and_clusters_by_grid_keep_the_bits_of_every_pair),
         cmocka_unit_test(test_series_coarsens_when_full),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
