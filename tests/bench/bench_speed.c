@@ -26,7 +26,7 @@ typedef struct bench_case {
     char scene_kind;   /* 'p' lammps-parity, 'f' fig2 */
     int friction;      /* 0: frictionless kernel (mu = 0: no spin) */
     int history;       /* 1: Cundall-Strack spring, 0: regularised Coulomb */
-    int observables;   /* 1: every observable on */
+    int observables;   /* 1: every observable on; 2: and sampled every SAMPLE_STEPS_OFTEN steps */
 } bench_case;
 
 static const bench_case cases[] = {
@@ -34,6 +34,7 @@ static const bench_case cases[] = {
     { "parity-full", "lammps-parity, history friction, every observable on", 'p', 1, 1, 1 },
     { "parity-coulomb", "lammps-parity, no-history (regularised Coulomb) kernel, observables off", 'p', 1, 0, 0 },
     { "parity-frictionless", "lammps-parity, frictionless kernel (no spin), observables off", 'p', 0, 0, 0 },
+    { "parity-sampled", "lammps-parity, history friction, every observable on, a sample every 200 steps (the samples' pair searches)", 'p', 1, 1, 2 },
     { "parity-noobs", "lammps-parity, history friction, no observables", 'p', 1, 1, 0 },
     { "fig2", "fig2-segregation, default contact model (t_c = 50 us, dt = t_c/50, Coulomb)", 'f', 1, 0, 0 },
     { "threads", "lammps-parity at threads = 1 and 2", 'p', 1, 1, 0 },
@@ -43,6 +44,7 @@ static const bench_case cases[] = {
 /* Every observable, sampled ten times per drive period (as the presets do);
  * the energy balance accumulates in every step. */
 #define SAMPLES_PER_PERIOD 10
+#define SAMPLE_STEPS_OFTEN 200
 static void observables_on(vl_scene *s)
 {
     s->measure.gr = VL_GR_ALL;
@@ -96,6 +98,10 @@ static vl_scene scene_of(const bench_case *c, double scale)
     if (!c->friction) s.friction = s.friction_wall = 0.0;
     s.tangential = c->history ? VL_TANGENTIAL_HISTORY : VL_TANGENTIAL_COULOMB;
     if (c->observables) observables_on(&s);
+    if (c->observables == 2) {
+        s.measure.sample_every = SAMPLE_STEPS_OFTEN;
+        s.warmup_s = 0.0;
+    }
     return s;
 }
 

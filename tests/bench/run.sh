@@ -20,6 +20,9 @@
 #                 3 rounds, median round (and the median of the rounds' paired 100x/1x); in
 #                 each round 1x is the median of 15 runs and 10x of 3, so that a run of 0.1 s
 #                 is not one burst of the host's load against 100x's 20 s that average it
+#   sampled       parity with every observable and a sample every 200 steps, at 1x (median of
+#                 3) and 100x (one run): 2,000 steps untimed, 2,000 timed (10 samples): what the
+#                 samples' pair searches (G(r) of every pair type, the clusters) cost as N grows
 #   lammps        LAMMPS's run.sh one run at a time, 3 rounds, each after a parity run of the
 #                 same protocol: the ratio is also given as the median of the rounds' own ratios
 #   threads       parity at threads = 1 and 2: hashes must be equal
@@ -116,6 +119,10 @@ while [ "$r" -le "$SREPS" ]; do
 done
 for sc in 1 10 100; do median_round "scale-${sc}x" "$TMP/scale" >>"$TMP/rows"; done
 PAIRED=$(paired scale-100x scale-1x "$TMP/scale")
+# every observable, sampled every 200 steps: the samples' pair searches (G(r),
+# clusters) at 1x and 100x N
+row sampled-1x parity-sampled --reps $SREPS --warm 2000 --timed 2000
+row sampled-100x parity-sampled --scale 100 --reps 1 --warm 2000 --timed 2000
 
 LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
 if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
@@ -159,6 +166,7 @@ printf '  running %-22s\n' streams >&2
       -v sk_full="$SKIP_FULL" -v sk_cou="$SKIP_COU" -v sk_fr="$SKIP_FR" '
     $1 == "parity" { p = $7; pw = $8 } $1 == "parity-full" { full = $6 }
     $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
+    $1 == "sampled-1x" { o1 = $6 } $1 == "sampled-100x" { o100 = $6 }
     END {
       if (lr != "") {
         printf "  LAMMPS 1 core, same run: %.4g particle-steps/s (wall, median), %.4g (CPU time)\n", lr, lc
@@ -166,6 +174,7 @@ printf '  running %-22s\n' streams >&2
       } else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
       if (full > 0) printf "  skipping (cost per particle-step, median of the ratios paired by round): no observables / full = %s; kernels against history (no observables): coulomb %s, frictionless %s\n", sk_full, sk_cou, sk_fr
       if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x): 10x %.2f, 100x %.2f (bound 1.5); paired by round, 100x: %s\n", s10 / s1, s100 / s1, paired
+      if (o1 > 0 && o100 > 0) printf "  every observable, a sample every 200 steps: 100x costs %.2f x the 1x per particle-step\n", o100 / o1
       if (n100 > 0) printf "  memory at 100x: peak RSS %.0f bytes per particle (bound 1024)\n", rss100 * 1048576 / n100
     }' "$TMP/rows"
   awk -F'\t' '$2 == "FAILED" {print "  threads: FAILED " $3; next}
