@@ -252,24 +252,19 @@ static void visit_pairs(const obs_points *a, const obs_points *b, bool same, con
         visit_range(a, 0, a->n, b, 0, b->n, same, lx, ly, rc2, fn, ctx);
         return;
     }
-    /* same set: the cell itself and half the stencil; else all nine */
-    static const int half[4][2] = { { 1, 0 }, { -1, 1 }, { 0, 1 }, { 1, 1 } };
+    /* the cell itself, then half the stencil (a set with itself: these 5),
+       then the other half (two sets: all 9) */
+    static const int stencil[9][2] = { { 0, 0 },  { 1, 0 },  { -1, 1 }, { 0, 1 }, { 1, 1 },
+                                       { -1, 0 }, { 1, -1 }, { 0, -1 }, { -1, -1 } };
+    const int cells = same ? 5 : 9;
     for (int cy = 0; cy < g->ncy; cy++)
         for (int cx = 0; cx < g->ncx; cx++) {
             const int c = cy * g->ncx + cx;
             const size_t ib = a->cell_start[c], ie = a->cell_start[c + 1];
             if (ib == ie) continue;
-            const int cells = same ? 5 : 9;
             for (int k = 0; k < cells; k++) {
-                int ox, oy;
-                if (same) {
-                    ox = k == 0 ? 0 : half[k - 1][0];
-                    oy = k == 0 ? 0 : half[k - 1][1];
-                } else {
-                    ox = k % 3 - 1;
-                    oy = k / 3 - 1;
-                }
-                const int nx = (cx + ox + g->ncx) % g->ncx, ny = (cy + oy + g->ncy) % g->ncy;
+                const int nx = (cx + stencil[k][0] + g->ncx) % g->ncx,
+                          ny = (cy + stencil[k][1] + g->ncy) % g->ncy;
                 const int d = ny * g->ncx + nx;
                 visit_range(a, ib, ie, b, b->cell_start[d], b->cell_start[d + 1],
                             same && k == 0, lx, ly, rc2, fn, ctx);
