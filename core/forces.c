@@ -137,32 +137,31 @@ ALWAYS_INLINE void plate_contact(vl_world *w, size_t i, int plate, double delta,
 
 #define PLATE_BLOCK VL_PLATE_BLOCK
 
+/* With history: some of the PLATE_BLOCK spheres from i holds a plate spring
+ * (the block cannot be skipped: the spring must be cleared or advanced). */
+ALWAYS_INLINE bool plate_springs(const vl_arrays *a, size_t i, const int FRIC)
+{
+    if (FRIC != FRIC_HISTORY) return false;
+    uint64_t word;
+    memcpy(&word, &a->plate_touch[i], sizeof word);
+    return word != 0;
+}
+
 /* True when block k (slots k PLATE_BLOCK ...) is, by its bounds at the last
  * rebuild, more than half the skin (every sphere's largest move since)
- * from both plates, and, with history, holds no plate spring: no z read. */
-ALWAYS_INLINE bool plates_far(const vl_arrays *a, size_t k, double zb, double zt,
-                              double margin, const int FRIC)
+ * from both plates: no z read. */
+ALWAYS_INLINE bool plates_far(const vl_arrays *a, size_t k, double zb, double zt, double margin)
 {
-    if (FRIC == FRIC_HISTORY) {
-        uint64_t word;
-        memcpy(&word, &a->plate_touch[k * PLATE_BLOCK], sizeof word);
-        if (word != 0) return false;
-    }
     return a->plate_lo[k] - zb > margin && zt - a->plate_hi[k] > margin;
 }
 
 /* True when none of the PLATE_BLOCK spheres from i can touch a plate (every
  * centre at least the largest radius from both; then r - (z - zb) <= 0
- * exactly, as the contact test computes it) and, with history, none holds a
- * plate spring to clear. A NaN z fails the test and takes the full path. */
+ * exactly, as the contact test computes it). A NaN z fails the test and
+ * takes the full path. */
 ALWAYS_INLINE bool plates_clear(const vl_arrays *a, size_t i, double zb, double zt,
-                                const double r_of[2], const int FRIC)
+                                const double r_of[2])
 {
-    if (FRIC == FRIC_HISTORY) {
-        uint64_t word;
-        memcpy(&word, &a->plate_touch[i], sizeof word);
-        if (word != 0) return false;
-    }
     const double *z = a->z + i;
     const uint8_t *sp = a->species + i;
     long clear = 1;
@@ -208,8 +207,8 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
     size_t full_until = b; /* the block test failed: spheres before this go one by one */
     for (size_t i = b; i < e; i++) {
         if (skip && i >= full_until && i % PLATE_BLOCK == 0 && i + PLATE_BLOCK <= e) {
-            if (plates_far(a, i / PLATE_BLOCK, zb, zt, margin, FRIC) ||
-                plates_clear(a, i, zb, zt, r_of, FRIC)) {
+            if (!plate_springs(a, i, FRIC) && (plates_far(a, i / PLATE_BLOCK, zb, zt, margin) ||
+                                                plates_clear(a, i, zb, zt, r_of))) {
                 i += PLATE_BLOCK - 1;
                 continue;
             }
