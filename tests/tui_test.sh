@@ -26,6 +26,10 @@ SOCK="vltui$$"
 T() { tmux -L "$SOCK" -f /dev/null "$@"; }
 cleanup() { T kill-server 2>/dev/null; rm -rf "$TMP"; }
 trap cleanup EXIT
+# a session that outlives every test's: killing the test's own session then
+# never leaves the server empty, which would make it exit while the next
+# new-session connects ("server exited unexpectedly")
+T new-session -d -s keep "sleep 100000"
 
 fails=0 passes=0
 ok()   { passes=$((passes + 1)); echo "ok   $1"; }
