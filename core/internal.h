@@ -16,6 +16,7 @@
 #define VL_CELL_STRIP 4            /* cells: storage order in strips this many cells tall */
 #define VL_MIN_CELLS 3             /* cells per side the periodic stencil needs */
 #define VL_AUTO_SKIN_OVER_RMIN 0.2 /* automatic neighbour skin, in units of r_min */
+#define VL_HUGE_PAGE_BYTES (2u << 20) /* x86-64's transparent huge page */
 #define VL_HASH_SEED 0xcbf29ce484222325ull
 #define VL_WORLD_MAGIC 0x766c6179657231ull /* "vlayer1" */
 #define VL_PLACEMENT_TRIES_PER_SPHERE 20000
