@@ -14,7 +14,17 @@
  * printed to show the work is real and repeatable).
  *
  * Case "threads" runs the same scene at threads = 1 and 2 and prints both
- * hashes and rates (they must match bit for bit). */
+ * hashes and rates (they must match bit for bit).
+ *
+ * Case "scaling" holds lammps-parity at 1x, 10x and 100x N in one process
+ * and times them in turn, in --reps rounds of one slice each (the same
+ * particle-steps in every slice: --timed / reps steps of 100x, ten times as
+ * many of 10x, a hundred times as many of 1x; the order reversed every other
+ * round). The host's speed moves by up to 2x over minutes; slices a few
+ * seconds apart see the same host, so each round's 100x/1x is a ratio of the
+ * code, not of the load. One row per size (reps = slices, wall min..max over
+ * the slices), then "scaling-paired" with the median of the rounds' 10x/1x
+ * and 100x/1x by CPU time and every round's 100x/1x, sorted. */
 #include "bench.h"
 
 #include <sys/resource.h>
@@ -38,6 +48,7 @@ static const bench_case cases[] = {
     { "parity-noobs", "lammps-parity, history friction, no observables", 'p', 1, 1, 0 },
     { "fig2", "fig2-segregation, default contact model (t_c = 50 us, dt = t_c/50, Coulomb)", 'f', 1, 0, 0 },
     { "threads", "lammps-parity at threads = 1 and 2", 'p', 1, 1, 0 },
+    { "scaling", "lammps-parity at 1x, 10x and 100x N in one process, timed in alternating slices", 'p', 1, 1, 0 },
 };
 #define N_CASES (sizeof cases / sizeof cases[0])
 
@@ -146,6 +157,75 @@ static double peak_rss_mb(void)
     return (double)ru.ru_maxrss / 1024.0; /* ru_maxrss is in KiB on Linux */
 }
 
+/* Case "scaling" (see the top of the file). */
+#define SCALING_SIZES 3
+static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t timed)
+{
+    static const double scale[SCALING_SIZES] = { 1.0, 10.0, 100.0 };
+    bench_world b[SCALING_SIZES];
+    size_t n[SCALING_SIZES];
+    uint64_t slice[SCALING_SIZES];
+    double cpu[SCALING_SIZES][BENCH_MAX_REPS], wall[SCALING_SIZES][BENCH_MAX_REPS];
+    const uint64_t big = timed / (uint64_t)reps;
+    if (big == 0) {
+        fprintf(stderr, "bench_speed: scaling: --timed must be at least --reps\n");
+        return 2;
+    }
+    for (int k = 0; k < SCALING_SIZES; k++) {
+        vl_scene s = scene_of(c, scale[k]);
+        vl_status st;
+        if (bench_world_open(&b[k], &s, &st) != 0) {
+            printf("scale-%gx\tFAILED\t%s\n", scale[k], st.message);
+            return 1;
+        }
+        n[k] = vl_world_particles(b[k].w).n;
+        slice[k] = big * (uint64_t)llround(scale[SCALING_SIZES - 1] / scale[k]);
+        if (vl_world_step(b[k].w, warm) != VL_OK) {
+            printf("scale-%gx\tFAILED\t%s\n", scale[k], vl_world_status(b[k].w)->message);
+            return 1;
+        }
+    }
+    for (int r = 0; r < reps; r++) {
+        for (int q = 0; q < SCALING_SIZES; q++) {
+            const int k = r % 2 ? SCALING_SIZES - 1 - q : q;
+            double t0 = bench_now_s(), c0 = bench_cpu_s();
+            vl_code code = vl_world_step(b[k].w, slice[k]);
+            double t1 = bench_now_s(), c1 = bench_cpu_s();
+            if (code != VL_OK) {
+                printf("scale-%gx\tFAILED\t%s\n", scale[k], vl_world_status(b[k].w)->message);
+                return 1;
+            }
+            const double ps = (double)n[k] * (double)slice[k];
+            cpu[k][r] = 1e9 * (c1 - c0) / ps; /* ns per particle-step */
+            wall[k][r] = ps / (t1 - t0);
+        }
+    }
+    double ratio[SCALING_SIZES][BENCH_MAX_REPS];
+    for (int k = 0; k < SCALING_SIZES; k++)
+        for (int r = 0; r < reps; r++) ratio[k][r] = cpu[k][r] / cpu[0][r];
+    for (int k = 0; k < SCALING_SIZES; k++) {
+        vl_scene s = scene_of(c, scale[k]);
+        double lo = wall[k][0], hi = wall[k][0], ns[BENCH_MAX_REPS];
+        for (int r = 0; r < reps; r++) {
+            if (wall[k][r] < lo) lo = wall[k][r];
+            if (wall[k][r] > hi) hi = wall[k][r];
+            ns[r] = cpu[k][r];
+        }
+        const double med_ns = bench_median(ns, reps), med_wall = bench_median(wall[k], reps);
+        printf("scale-%gx\t%zu\t%llu\t%llu\t%d\t%.3f\t%.4g\t%.4g\t%.4g\t%.4g\t%.1f\t%.0f\t%016llx\n",
+               scale[k], n[k], (unsigned long long)warm, (unsigned long long)(slice[k] * (uint64_t)reps),
+               reps, med_ns, 1e9 / med_ns, med_wall, lo, hi, peak_rss_mb(),
+               (double)vl_world_size(&s) / (double)n[k], (unsigned long long)vl_world_hash(b[k].w));
+    }
+    /* bench_median sorts: the rounds' 100x/1x come out in order */
+    printf("scaling-paired\t%.4f\t%.4f\t", bench_median(ratio[1], reps), bench_median(ratio[2], reps));
+    for (int r = 0; r < reps; r++) printf("%s%.2f", r ? " " : "", ratio[2][r]);
+    printf("\n");
+    for (int k = 0; k < SCALING_SIZES; k++) bench_world_close(&b[k]);
+    return 0;
+}
+
+
 static void usage(void)
 {
     fprintf(stderr, "usage: bench_speed CASE [--reps N] [--warm STEPS] [--timed STEPS] [--scale S]\n"
@@ -183,6 +263,10 @@ int main(int argc, char **argv)
     int64_t n = vl_scene_count(&s, 0) + vl_scene_count(&s, 1);
     double bytes_per = (double)vl_world_size(&s) / (double)n;
 
+    if (!strcmp(c->name, "scaling")) {
+        if (scale != 1.0) usage();
+        return run_scaling(c, reps, (uint64_t)warm, (uint64_t)timed);
+    }
     if (!strcmp(c->name, "threads")) {
         double rate[2];
         uint64_t hash[2];

@@ -15,11 +15,13 @@
 #                 turn, 3 rounds; each row the median round, each ratio the median of the rounds'
 #                 own ratios (the host's load moves over minutes, and a ratio of runs minutes
 #                 apart measured the load)
-#   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities):
-#                 10,000 steps untimed, 10,000 timed (1/4 period in all); the sizes in turn,
-#                 3 rounds, median round (and the median of the rounds' paired 100x/1x); in
-#                 each round 1x is the median of 15 runs and 10x of 3, so that a run of 0.1 s
-#                 is not one burst of the host's load against 100x's 20 s that average it
+#   scaling       parity at 1x, 10x, 100x particles (box side x sqrt(10), same densities) in one
+#                 process (bench_speed scaling): 10,000 steps untimed each, then 64 rounds of
+#                 one slice per size (50 steps of 100x, 500 of 10x, 5,000 of 1x: the same
+#                 particle-steps, about 0.4 s), the order reversed every other round; each row
+#                 the median slice, the ratio the median of the rounds' own 100x/1x (the
+#                 host's speed moves by up to 2x within seconds: runs a minute apart measured
+#                 the host)
 #   sampled       parity with every observable and a sample every 200 steps, at 1x (median of
 #                 3) and 100x (one run): 2,000 steps untimed, 2,000 timed (10 samples): what the
 #                 samples' pair searches (G(r) of every pair type, the clusters) cost as N grows
@@ -43,9 +45,9 @@ trap 'rm -rf "$TMP"' EXIT INT TERM
 
 P=79760        # lammps-parity steps per vibration period
 F=33333        # fig2 steps per period (dt = 1 us)
-REPS=5; SREPS=3; SW=10000; ST=10000; SREPS_1X=15; SREPS_10X=3
+REPS=5; SREPS=3; SW=10000; ST=10000; SLICES=64; SLICE=50
 if [ "$QUICK" = 1 ]; then
-  P=8000; F=4000; REPS=3; SREPS=${SREPS_QUICK:-1}; SW=2000; ST=2000; SREPS_1X=3; SREPS_10X=1
+  P=8000; F=4000; REPS=3; SREPS=${SREPS_QUICK:-1}; SW=2000; ST=2000; SLICES=16; SLICE=25
   echo "# QUICK=1: shortened protocol (not the LAMMPS protocol)"
 fi
 
@@ -102,23 +104,13 @@ for c in parity-full parity-coulomb parity-frictionless parity-noobs; do median_
 SKIP_FULL=$(paired parity-noobs parity-full "$TMP/skip")
 SKIP_COU=$(paired parity-coulomb parity-noobs "$TMP/skip")
 SKIP_FR=$(paired parity-frictionless parity-noobs "$TMP/skip")
-# Scaling: the three sizes in turn, one repetition each, for $SREPS rounds, so
-# that the host's changing memory bandwidth falls on every size alike (runs
-# minutes apart differed by 30 % at 100x); each row is the median round, its
-# wall min..max the spread over the rounds; the paired ratio is the median of
-# the rounds' own 100x/1x.
-: >"$TMP/scale"
-r=1
-while [ "$r" -le "$SREPS" ]; do
-  for sc in 1 10 100; do
-    printf '  running %-22s parity --scale %s, round %s of %s\n' "scale-${sc}x" "$sc" "$r" "$SREPS" >&2
-    case $sc in 1) sr=$SREPS_1X ;; 10) sr=$SREPS_10X ;; *) sr=1 ;; esac
-    "$BIN" parity --scale "$sc" --reps $sr --warm $SW --timed $ST | sed "s/^[^\t]*/scale-${sc}x/;s/\$/\t$r/" >>"$TMP/scale"
-  done
-  r=$((r + 1))
-done
-for sc in 1 10 100; do median_round "scale-${sc}x" "$TMP/scale" >>"$TMP/rows"; done
-PAIRED=$(paired scale-100x scale-1x "$TMP/scale")
+# Scaling: the three sizes in one process, in alternating slices (see
+# bench_speed.c); its peak RSS covers the three worlds at once
+printf '  running %-22s %s rounds of %s steps at 100x\n' scaling "$SLICES" "$SLICE" >&2
+"$BIN" scaling --reps $SLICES --warm $SW --timed $((SLICES * SLICE)) >"$TMP/scale"
+grep -v '^scaling-paired' "$TMP/scale" >>"$TMP/rows"
+PAIRED=$(awk -F'\t' '$1 == "scaling-paired" {printf "100x %.2f, 10x %.2f (each round'"'"'s 100x/1x, sorted: %s)", $3, $2, $4}' "$TMP/scale")
+
 # every observable, sampled every 200 steps: the samples' pair searches (G(r),
 # clusters) at 1x and 100x N
 row sampled-1x parity-sampled --reps $SREPS --warm 2000 --timed 2000
@@ -165,17 +157,18 @@ printf '  running %-22s\n' streams >&2
   awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" -v paired="$PAIRED" -v lp="${LAMMPS_PAIRED:-}" \
       -v sk_full="$SKIP_FULL" -v sk_cou="$SKIP_COU" -v sk_fr="$SKIP_FR" '
     $1 == "parity" { p = $7; pw = $8 } $1 == "parity-full" { full = $6 }
-    $1 == "scale-1x" { s1 = $6 } $1 == "scale-10x" { s10 = $6 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
-    $1 == "sampled-1x" { o1 = $6 } $1 == "sampled-100x" { o100 = $6 }
+    $1 == "scale-1x" { s1 = $6; n1 = $2 } $1 == "scale-10x" { s10 = $6; n10 = $2 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
+    $1 == "sampled-1x" { o1 = $6 } $1 == "sampled-100x" { o100 = $6; on100 = $2; orss100 = $11 }
     END {
       if (lr != "") {
         printf "  LAMMPS 1 core, same run: %.4g particle-steps/s (wall, median), %.4g (CPU time)\n", lr, lc
         printf "  vlayer / LAMMPS on lammps-parity, 1 core: %.2f by CPU time, %.2f by wall time; paired by round (wall): %s\n", p / lc, pw / lr, lp
       } else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
       if (full > 0) printf "  skipping (cost per particle-step, median of the ratios paired by round): no observables / full = %s; kernels against history (no observables): coulomb %s, frictionless %s\n", sk_full, sk_cou, sk_fr
-      if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x): 10x %.2f, 100x %.2f (bound 1.5); paired by round, 100x: %s\n", s10 / s1, s100 / s1, paired
+      if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x, bound 1.5 at 100x): median slices 10x %.2f, 100x %.2f; median of the rounds: %s\n", s10 / s1, s100 / s1, paired
       if (o1 > 0 && o100 > 0) printf "  every observable, a sample every 200 steps: 100x costs %.2f x the 1x per particle-step\n", o100 / o1
-      if (n100 > 0) printf "  memory at 100x: peak RSS %.0f bytes per particle (bound 1024)\n", rss100 * 1048576 / n100
+      if (n100 > 0) printf "  memory (bound 1024 bytes per particle, all included): peak RSS of the scaling process (1x, 10x and 100x at once) %.0f bytes per particle\n", rss100 * 1048576 / (n1 + n10 + n100)
+      if (on100 > 0) printf "  memory with every observable at 100x (sampled-100x): peak RSS %.0f bytes per particle\n", orss100 * 1048576 / on100
     }' "$TMP/rows"
   awk -F'\t' '$2 == "FAILED" {print "  threads: FAILED " $3; next}
     {printf "  threads: hash at 1 thread %s, at 2 threads %s: %s; wall rate 1 thread %s, 2 threads %s p-steps/s (%.2fx)\n", $8, $9, $10, $6, $7, $7 / $6}' \
