@@ -34,7 +34,11 @@ enum { VL_PASS_DRIFT = 0, VL_PASS_REBUILD, VL_PASS_PLATES, VL_PASS_PAIRS }; /* s
  * forces: the next kick must form them again (vl__forces_reset sets it). A
  * sphere with neither mark has gravity alone and, with predictions, p = v. */
 #define VL_MARK_STALE 2u
-#define VL_PLATE_BLOCK 8             /* slots per block of the plate pass's skip tests */
+#define VL_PLATE_BLOCK 8             /* slots per block of the plate pass's skip tests and of
+                                        the drift's (move_over) */
+#define VL_MOVE_BOUND_OVER_VMAX 0.85 /* move_bound: this times the fastest sphere's move at the
+                                        rebuild (faster ones later test their displacement) */
+#define VL_MOVE_BOUND_SLACK 1e-6     /* relative margin on half the skin in bound_steps */
 #define VL_PLATE_BOUND_SLACK 1e-6    /* relative margin on half the skin in the block bound:
                                         the rounding of the drift's displacement test */
 #define VL_PLATE_BOUND_ULPS 8.0      /* ... and of z0 - r and the differences, in ulps of |z| */
@@ -76,6 +80,10 @@ typedef struct vl_arrays {
        max z0 + r [m]; until the next one every z is within half the skin of
        z0, so a block far enough from both plates cannot touch one */
     double *plate_lo, *plate_hi;
+    /* per block of VL_PLATE_BLOCK slots: 1 once some sphere of the block has
+       moved more than w->move_bound in one step since the last rebuild (the
+       block then takes the displacement test until the next one) */
+    uint8_t *move_over;
     double *plate_xi;                                /* history: 2 plates x 3 [m] per particle */
     uint32_t *id;
     uint8_t *species;
@@ -129,6 +137,13 @@ struct vl_world {
     vl_law law[VL_MAX_SPECIES][VL_MAX_SPECIES];
     vl_law wall[VL_MAX_SPECIES];
     double skin;                /* [m] */
+    /* the drift's displacement test, skipped where it cannot fire: for the
+     * first bound_steps steps after the rebuild at rebuild_step, a block
+     * whose every move since has been at most move_bound [m] is within half
+     * the skin of x0 (move_bound 0: no skipping in this interval) */
+    double move_bound;
+    uint64_t bound_steps;
+    uint64_t rebuild_step;
     double step_limit;          /* health: largest move in one step [m] */
     int ncx, ncy;               /* cells along x and y */
     double cell_wx, cell_wy;    /* cell widths [m] */

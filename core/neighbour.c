@@ -7,6 +7,8 @@
  * tangential-spring history is carried from the old list to the new one. */
 #include "internal.h"
 
+#include <float.h>
+
 #include <math.h>
 #include <string.h>
 
@@ -103,6 +105,32 @@ static const double *old_history(const vl_old_contact *old, size_t n_old, uint32
     }
     if (b < n_old && old[b].lo == lo && old[b].hi == hi) return old[b].xi;
     return NULL;
+}
+
+/* The drift's displacement test (world.c) for the interval that starts:
+ * move_bound, a little above the fastest sphere's move in one step now, and
+ * bound_steps, the steps that many such moves take to come within half the
+ * skin, with a margin for the rounding of each step's position sums (at most
+ * an ulp of the largest coordinate, per component) and of the test's own
+ * arithmetic. Every block starts with no move above the bound. */
+static void set_move_bound(vl_world *w, double v2max)
+{
+    const double move = VL_MOVE_BOUND_OVER_VMAX * w->dt * sqrt(v2max);
+    /* no coordinate between rebuilds is near this (the health checks stop
+       an escape first): wrapped x and y within the box plus half the skin,
+       z between the plates */
+    const double coord = 10.0 * (w->lx + w->ly + w->gap + fabs(w->amplitude) + w->skin);
+    const double per_step = move * (1.0 + 8.0 * DBL_EPSILON) + 2.0 * DBL_EPSILON * coord;
+    const double budget = 0.5 * w->skin * (1.0 - VL_MOVE_BOUND_SLACK);
+    w->move_bound = 0.0;
+    w->bound_steps = 0;
+    if (move > 0.0 && isfinite(move) && budget / per_step >= 2.0) {
+        const double steps = floor(budget / per_step);
+        w->move_bound = move;
+        w->bound_steps = steps < 1e18 ? (uint64_t)steps : (uint64_t)1e18;
+    }
+    w->rebuild_step = w->step;
+    memset(w->a.move_over, 0, w->n / VL_PLATE_BLOCK + 1);
 }
 
 void vl__rebuild(vl_world *w)
@@ -233,16 +261,20 @@ void vl__rebuild(vl_world *w)
     memcpy(a->x0, a->x, n * sizeof(double));
     memcpy(a->y0, a->y, n * sizeof(double));
     memcpy(a->z0, a->z, n * sizeof(double));
+    double v2max = 0.0;
     for (size_t b = 0; b < n; b += VL_PLATE_BLOCK) { /* the plate pass's block bounds */
         double lo = INFINITY, hi = -INFINITY;
         for (size_t i = b; i < n && i < b + VL_PLATE_BLOCK; i++) {
             const double r = w->species_radius[a->species[i]];
             if (!(a->z[i] - r >= lo)) lo = a->z[i] - r; /* a NaN makes the bound fail */
             if (!(a->z[i] + r <= hi)) hi = a->z[i] + r;
+            const double v2 = a->vx[i] * a->vx[i] + a->vy[i] * a->vy[i] + a->vz[i] * a->vz[i];
+            if (!(v2 <= v2max)) v2max = v2; /* a NaN gives no bound (below) */
         }
         a->plate_lo[b / VL_PLATE_BLOCK] = lo;
         a->plate_hi[b / VL_PLATE_BLOCK] = hi;
     }
+    set_move_bound(w, v2max);
     w->need_rebuild = false;
     w->counters.rebuilds++;
 }

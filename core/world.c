@@ -106,6 +106,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     TAKE(a.x0, n, double); TAKE(a.y0, n, double); TAKE(a.z0, n, double);
     TAKE(a.plate_lo, n / VL_PLATE_BLOCK + 1, double);
     TAKE(a.plate_hi, n / VL_PLATE_BLOCK + 1, double);
+    TAKE(a.move_over, n / VL_PLATE_BLOCK + 1, uint8_t);
     if (history) TAKE(a.plate_xi, 6 * n, double);
     TAKE(a.id, n, uint32_t); TAKE(a.species, n, uint8_t);
     TAKE(a.image_x, n, int32_t); TAKE(a.image_y, n, int32_t);
@@ -660,21 +661,27 @@ kick6_open(size_t n, double h, double *restrict vx, double *restrict vy, double 
     }
 }
 
-/* Drift by dt. Returns bit 0: some move above the health limit (or NaN);
- * bit 1: some displacement since the last rebuild above half the skin. */
-static int drift3(size_t n, double dt, double lim2, double half_skin2, double *restrict x,
-                  double *restrict y, double *restrict z, const double *restrict vx,
-                  const double *restrict vy, const double *restrict vz,
-                  const double *restrict x0, const double *restrict y0,
-                  const double *restrict z0)
+/* The drift's flags (drift3, kick_drift_free). */
+enum { DRIFT_FAST = 1, DRIFT_MOVED = 2, DRIFT_OVER = 4 };
+
+/* Drift by dt. Returns DRIFT_FAST: some move above the health limit (or
+ * NaN); DRIFT_MOVED: some displacement since the last rebuild above half the
+ * skin; DRIFT_OVER: some move above the move bound (bound2 its square). */
+static int drift3(size_t n, double dt, double lim2, double half_skin2, double bound2,
+                  double *restrict x, double *restrict y, double *restrict z,
+                  const double *restrict vx, const double *restrict vy,
+                  const double *restrict vz, const double *restrict x0,
+                  const double *restrict y0, const double *restrict z0)
 {
     /* flags kept as selects between doubles: that form vectorises (gcc 12
      * leaves an integer OR scalar) and, unlike a count, carries no chain of
      * in-order floating-point additions from one sphere to the next */
-    double fast = 0.0, moved = 0.0;
+    double fast = 0.0, moved = 0.0, over = 0.0;
     for (size_t i = 0; i < n; i++) {
         double dx = dt * vx[i], dy = dt * vy[i], dz = dt * vz[i];
-        fast = dx * dx + dy * dy + dz * dz <= lim2 ? fast : 1.0; /* NaN counts too */
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        fast = d2 <= lim2 ? fast : 1.0; /* NaN counts too */
+        over = d2 <= bound2 ? over : 1.0;
         double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
         x[i] = nx;
         y[i] = ny;
@@ -682,7 +689,8 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double *r
         double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
         moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
     }
-    return (fast != 0.0) | ((moved != 0.0) << 1);
+    return (fast != 0.0 ? DRIFT_FAST : 0) | (moved != 0.0 ? DRIFT_MOVED : 0) |
+           (over != 0.0 ? DRIFT_OVER : 0);
 }
 
 /* Kick and drift of spheres that the last force pass left with gravity
@@ -695,15 +703,18 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double *r
  * from about half the memory traffic: f, the torque, the spin and the
  * inverse inertia are not read, and vx, vy, the spin not written. */
 static inline __attribute__((always_inline)) int
-kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2,
+kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2, double bound2,
                 double *restrict x, double *restrict y, double *restrict z,
                 const double *restrict vx, const double *restrict vy, double *restrict vz,
                 const double *restrict dvz, double *restrict px, double *restrict py,
                 double *restrict pz,
                 const double *restrict x0, const double *restrict y0,
-                const double *restrict z0, const bool closing, const bool predict)
+                const double *restrict z0, const bool closing, const bool predict,
+                const bool test)
 {
-    double fast = 0.0, moved = 0.0; /* as in drift3 */
+    /* as in drift3; without `test`, x0 is not read and DRIFT_OVER is found
+       instead of DRIFT_MOVED */
+    double fast = 0.0, moved = 0.0, over = 0.0;
     for (size_t i = 0; i < n; i++) {
         double uz = vz[i];
         if (closing) uz += dvz[i];
@@ -711,20 +722,38 @@ kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2,
         vz[i] = uz;
         if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + dvz[i]; }
         double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
-        fast = dx * dx + dy * dy + dz * dz <= lim2 ? fast : 1.0;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        fast = d2 <= lim2 ? fast : 1.0;
+        if (!test) over = d2 <= bound2 ? over : 1.0;
         double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
         x[i] = nx;
         y[i] = ny;
         z[i] = nz;
-        double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
+        if (test) {
+            double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
+            moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
+        }
+    }
+    return (fast != 0.0 ? DRIFT_FAST : 0) | (moved != 0.0 ? DRIFT_MOVED : 0) |
+           (over != 0.0 ? DRIFT_OVER : 0);
+}
+
+/* The displacement test alone, for n spheres already drifted. */
+static int displaced(size_t n, double half_skin2, const double *x, const double *y,
+                     const double *z, const double *x0, const double *y0, const double *z0)
+{
+    double moved = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double ex = x[i] - x0[i], ey = y[i] - y0[i], ez = z[i] - z0[i];
         moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
     }
-    return (fast != 0.0) | ((moved != 0.0) << 1);
+    return moved != 0.0 ? DRIFT_MOVED : 0;
 }
 
 /* Spheres per block of the free-sphere test: one cache line of doubles, and
- * one 8-byte word of contact_mark. */
+ * one 8-byte word of contact_mark; also the blocks of move_over. */
 #define FREE_BLOCK 8
+_Static_assert(FREE_BLOCK == VL_PLATE_BLOCK, "move_over is kept per plate block");
 
 /* True when none of the FREE_BLOCK spheres from `mark` is marked. */
 static inline bool block_free(const uint8_t *mark)
@@ -736,44 +765,137 @@ static inline bool block_free(const uint8_t *mark)
 
 static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e);
 
+/* kick_drift_free over the unmarked spheres [i, j), the variant's flags made
+ * constants; with `test` the displacement test, else the move bound's. */
+static inline __attribute__((always_inline)) int
+free_run(vl_world *w, size_t i, size_t j, bool closing, const bool test)
+{
+    vl_arrays *a = &w->a;
+    const bool pred = a->px != NULL;
+    const double h = 0.5 * w->dt, lim2 = w->step_limit * w->step_limit,
+                 half_skin2 = 0.25 * w->skin * w->skin, bound2 = w->move_bound * w->move_bound;
+#define FREE(closing, predict)                                                               \
+    kick_drift_free(j - i, h, w->dt, lim2, half_skin2, bound2, a->x + i, a->y + i, a->z + i,  \
+                    a->vx + i, a->vy + i, a->vz + i, a->free_dvz + i, pred ? a->px + i : NULL, \
+                    pred ? a->py + i : NULL, pred ? a->pz + i : NULL, a->x0 + i, a->y0 + i,    \
+                    a->z0 + i, closing, predict, test)
+    if (pred) return closing ? FREE(true, true) : FREE(false, true);
+    return closing ? FREE(true, false) : FREE(false, false);
+#undef FREE
+}
+
+/* kick_drift_free without the displacement test, block by block from x (a
+ * block start), for at most nblk blocks: it stops before a block already
+ * marked in `over`, or after one that moved more than the bound in this step
+ * (*hit; drifted, and its test is the caller's). Returns the blocks drifted. */
+static inline __attribute__((always_inline)) size_t
+kick_drift_untested(size_t nblk, double dt, double lim2, double bound2, double *restrict x,
+                    double *restrict y, double *restrict z, const double *restrict vx,
+                    const double *restrict vy, double *restrict vz,
+                    const double *restrict dvz, double *restrict px, double *restrict py,
+                    double *restrict pz, const uint8_t *restrict over, int *flags, bool *hit,
+                    const bool closing, const bool predict)
+{
+    double fast = 0.0, o = 0.0;
+    size_t b = 0;
+    while (b < nblk && !over[b]) {
+        for (size_t k = 0; k < FREE_BLOCK; k++) { /* kick_drift_free's arithmetic */
+            const size_t i = b * FREE_BLOCK + k;
+            double uz = vz[i];
+            if (closing) uz += dvz[i];
+            uz += dvz[i];
+            vz[i] = uz;
+            if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + dvz[i]; }
+            double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            fast = d2 <= lim2 ? fast : 1.0;
+            o = d2 <= bound2 ? o : 1.0;
+            x[i] += dx;
+            y[i] += dy;
+            z[i] += dz;
+        }
+        b++;
+        if (o != 0.0) break;
+    }
+    *hit = o != 0.0;
+    if (fast != 0.0) *flags |= DRIFT_FAST;
+    return b;
+}
+
+/* Unmarked blocks [i, j) (from a multiple of FREE_BLOCK) in the first
+ * bound_steps steps after a rebuild: a block none of whose moves since has
+ * been above move_bound skips the displacement test, which cannot fire (see
+ * set_move_bound, neighbour.c), and so does not read x0 (a quarter of the
+ * free sphere's traffic); a block moving more than that in this step takes
+ * the test after all, and every step until the next rebuild. Same flags,
+ * so the same rebuilds and bits, as the test everywhere. */
+static int free_run_bounded(vl_world *w, size_t i, size_t j, bool closing)
+{
+    vl_arrays *a = &w->a;
+    uint8_t *over = a->move_over;
+    const bool pred = a->px != NULL;
+    const double dt = w->dt, lim2 = w->step_limit * w->step_limit,
+                 half_skin2 = 0.25 * w->skin * w->skin, bound2 = w->move_bound * w->move_bound;
+    int flags = 0;
+    while (i < j) {
+        bool hit = false;
+#define UNTESTED(closing, predict)                                                            \
+    kick_drift_untested((j - i) / FREE_BLOCK, dt, lim2, bound2, a->x + i, a->y + i, a->z + i,  \
+                        a->vx + i, a->vy + i, a->vz + i, a->free_dvz + i,                      \
+                        pred ? a->px + i : NULL, pred ? a->py + i : NULL,                      \
+                        pred ? a->pz + i : NULL, over + i / FREE_BLOCK, &flags, &hit, closing, \
+                        predict)
+        size_t done;
+        if (pred) done = closing ? UNTESTED(true, true) : UNTESTED(false, true);
+        else done = closing ? UNTESTED(true, false) : UNTESTED(false, false);
+#undef UNTESTED
+        i += done * FREE_BLOCK;
+        if (hit) {
+            const size_t k = i - FREE_BLOCK;
+            over[k / FREE_BLOCK] = 1;
+            flags |= displaced(FREE_BLOCK, half_skin2, a->x + k, a->y + k, a->z + k, a->x0 + k,
+                               a->y0 + k, a->z0 + k);
+        }
+        size_t m = i;
+        while (m < j && over[m / FREE_BLOCK]) m += FREE_BLOCK;
+        if (m > i) flags |= free_run(w, i, m, closing, true);
+        i = m;
+    }
+    return flags;
+}
+
 /* Opening half kick (with `closing`, also the previous step's closing half
- * kick) and drift by dt of spheres [b, e), then the marked ones' forces
- * reset (vl__forces_reset) while they are in cache. Returns drift3's flags.
- * Runs of unmarked blocks take kick_drift_free (in a dilute layer almost
- * all of them: lammps-parity has 1 % of its blocks marked); they have
- * nothing to reset. */
+ * kick) and drift by dt of spheres [b, e) (b a multiple of FREE_BLOCK), then
+ * the marked ones' forces reset (vl__forces_reset) while they are in cache.
+ * Returns drift3's DRIFT_FAST and DRIFT_MOVED. Runs of unmarked blocks take
+ * kick_drift_free (in a dilute layer almost all of them: lammps-parity has 1 %
+ * of its blocks marked); they have nothing to reset. */
 static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
     if (w->shortcuts_off) {
         const int flags = kick_drift_full(w, spin, closing, b, e);
         vl__forces_reset(w, b, e);
-        return flags;
+        return flags & ~DRIFT_OVER;
     }
-    const bool pred = a->px != NULL;
-    const double h = 0.5 * w->dt, lim2 = w->step_limit * w->step_limit,
-                 half_skin2 = 0.25 * w->skin * w->skin;
+    const bool bounded = w->move_bound > 0.0 && w->step - w->rebuild_step < w->bound_steps;
     int flags = 0;
     size_t i = b;
     while (i < e) {
         size_t j = i;
         while (j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])) j += FREE_BLOCK;
         if (j > i) {
-#define FREE(closing, predict)                                                               \
-    kick_drift_free(j - i, h, w->dt, lim2, half_skin2, a->x + i, a->y + i, a->z + i, a->vx + i, \
-                    a->vy + i, a->vz + i, a->free_dvz + i, pred ? a->px + i : NULL,              \
-                    pred ? a->py + i : NULL, pred ? a->pz + i : NULL, a->x0 + i, a->y0 + i,      \
-                    a->z0 + i, closing, predict)
-            if (pred) flags |= closing ? FREE(true, true) : FREE(false, true);
-            else flags |= closing ? FREE(true, false) : FREE(false, false);
-#undef FREE
+            flags |= bounded ? free_run_bounded(w, i, j, closing) : free_run(w, i, j, closing, true);
             i = j;
         }
         /* then marked blocks up to the next free one (or the end) */
         while (j < e && !(j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])))
             j = j + FREE_BLOCK < e ? j + FREE_BLOCK : e;
         if (j > i) {
-            flags |= kick_drift_full(w, spin, closing, i, j);
+            const int f = kick_drift_full(w, spin, closing, i, j);
+            if (bounded && (f & DRIFT_OVER))
+                for (size_t k = i; k < j; k += FREE_BLOCK) a->move_over[k / FREE_BLOCK] = 1;
+            flags |= f & ~DRIFT_OVER;
             vl__forces_reset(w, i, j);
             i = j;
         }
@@ -805,9 +927,9 @@ static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_
                       NULL, a->species + b, inertia_table(w), pred ? a->pwx + b : NULL,
                       pred ? a->pwy + b : NULL, pred ? a->pwz + b : NULL, closing);
     }
-    return drift3(m, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin, a->x + b,
-                  a->y + b, a->z + b, a->vx + b, a->vy + b, a->vz + b, a->x0 + b, a->y0 + b,
-                  a->z0 + b);
+    return drift3(m, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin,
+                  w->move_bound * w->move_bound, a->x + b, a->y + b, a->z + b, a->vx + b,
+                  a->vy + b, a->vz + b, a->x0 + b, a->y0 + b, a->z0 + b);
 }
 
 /* After a too-fast move: undo the drift so the state stays finite, and name
@@ -927,7 +1049,10 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
         if (t == 0) spin_barrier_init(&bar, tn);
 #pragma omp barrier
         int sense = 0;
-        const size_t b = w->n * (size_t)t / (size_t)tn, e = w->n * (size_t)(t + 1) / (size_t)tn;
+        /* ranges from multiples of FREE_BLOCK: each thread owns its blocks' move_over */
+        const size_t b = w->n * (size_t)t / (size_t)tn / FREE_BLOCK * FREE_BLOCK,
+                     e = t + 1 == tn ? w->n
+                                     : w->n * (size_t)(t + 1) / (size_t)tn / FREE_BLOCK * FREE_BLOCK;
         for (uint64_t k = 0; k < nsteps; k++) {
             flags[t] = kick_drift_range(w, spin, pending, b, e);
             spin_barrier_wait(&bar, &sense);

@@ -29,6 +29,7 @@
 #define VT_SHORTCUT_STEPS 1000     /* ... of this many steps */
 #define VT_SHORTCUT_BIG_BOX_M 0.060 /* ... also in this box [m] (7 cells a side) */
 #define VT_INVARIANT_STEPS 20000   /* free-sphere invariant: steps checked one by one */
+#define VT_BOUND_STEPS 30000       /* move bound test: steps checked one by one */
 
 /* FNV-1a over unwrapped positions, velocities and spins, in id order. */
 static uint64_t trajectory_hash(const vl_world *w)
@@ -209,6 +210,48 @@ static void test_shortcuts_for_free_spheres_keep_the_bits(void **state)
     run_with_and_without_shortcuts(big);
 }
 
+/* The drift skips the displacement test of a block whose every move since
+ * the rebuild was within the move bound, for the bound's steps after it: it
+ * must rebuild on the same steps as the test everywhere (the tests'
+ * shortcuts_off), and the skipping and the blocks found moving over the bound
+ * must both have happened, or the test says nothing. Step by step, serial and
+ * on two threads. */
+static void run_move_bound(vl_scene s)
+{
+    vt_world on = vt_world_must(&s), off = vt_world_must(&s);
+    off.w->shortcuts_off = true;
+    uint64_t bounded_steps = 0, over_blocks = 0;
+    for (int k = 0; k < VT_BOUND_STEPS; k++) {
+        const vl_world *w = on.w;
+        if (w->move_bound > 0.0 && w->step - w->rebuild_step < w->bound_steps) bounded_steps++;
+        assert_int_equal(vl_world_step(on.w, 1), VL_OK);
+        assert_int_equal(vl_world_step(off.w, 1), VL_OK);
+        assert_int_equal(vl_world_counters(on.w).rebuilds, vl_world_counters(off.w).rebuilds);
+        if (w->step - w->rebuild_step == 0 || k + 1 == VT_BOUND_STEPS) /* a rebuild clears them */
+            continue;
+        for (size_t b = 0; b < w->n / VL_PLATE_BLOCK; b++) over_blocks += w->a.move_over[b];
+    }
+    assert_true(trajectory_hash(on.w) == trajectory_hash(off.w));
+    assert_true(vl_world_hash(on.w) == vl_world_hash(off.w));
+    printf("  move bound (%d thread%s): %llu of %d steps skipped tests, %llu block-steps over the bound, "
+           "%llu rebuilds, the same as testing everywhere\n", s.threads, s.threads > 1 ? "s" : "",
+           (unsigned long long)bounded_steps, VT_BOUND_STEPS, (unsigned long long)over_blocks,
+           (unsigned long long)vl_world_counters(on.w).rebuilds);
+    assert_true(bounded_steps > VT_BOUND_STEPS / 2);
+    assert_true(over_blocks > 0);
+    vt_world_free(&on);
+    vt_world_free(&off);
+}
+
+static void test_move_bound_rebuilds_on_the_same_steps(void **state)
+{
+    (void)state;
+    vl_scene s = det_scene(12);
+    run_move_bound(s);
+    s.threads = 2;
+    run_move_bound(s);
+}
+
 /* What the free-sphere kick relies on, after every step: a sphere with
  * neither mark holds gravity alone and, with predictions, its predicted
  * velocity and spin are its velocity and spin (vz aside: the closing half
@@ -251,6 +294,7 @@ int main(void)
         cmocka_unit_test(test_snapshot_restore_continue_matches_uninterrupted_run),
         cmocka_unit_test(test_golden_hash_of_small_scene),
         cmocka_unit_test(test_shortcuts_for_free_spheres_keep_the_bits),
+        cmocka_unit_test(test_move_bound_rebuilds_on_the_same_steps),
         cmocka_unit_test(test_unmarked_spheres_hold_gravity_and_their_predictions),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
