@@ -108,7 +108,13 @@ if wait_for '\[paused\]'; then ok "p shows paused"; else bad "p shows paused" "$
 t1=$(sim_time); sleep 1; t2=$(sim_time)
 if [ -n "$t1" ] && [ "$t1" = "$t2" ]; then ok "paused: time stays at $t1 s"; else bad "paused: time stays ($t1 -> $t2)"; fi
 T send-keys -t vl '.'
-sleep 0.5; t3=$(sim_time)
+# the step's frame is drawn when it is done: poll (paused, the status shows
+# t to the microsecond; a sanitized TUI's frame is a fraction of a millisecond)
+for ((i = 0; i < WAIT_S * 10; i++)); do
+    t3=$(sim_time)
+    awk -v a="$t2" -v b="$t3" 'BEGIN { exit !(b > a) }' && break
+    sleep 0.1
+done
 if awk -v a="$t2" -v b="$t3" 'BEGIN { exit !(b > a) }'; then ok "single step advances ($t2 -> $t3 s)"; else bad "single step advances ($t2 -> $t3 s)"; fi
 T send-keys -t vl 'p'
 if wait_for '^t='; then ok "p resumes"; else bad "p resumes" "$(screen | head -1)"; fi

@@ -518,7 +518,9 @@ static void draw_status(const tui_app *a)
     if (a->failed) snprintf(seg[n++], 64, "FAILED");
     else if (a->paused) snprintf(seg[n++], 64, "[paused]");
     if (a->record) snprintf(seg[n++], 64, "[REC]");
-    snprintf(seg[n++], 64, "t=%.3fs", t);
+    /* paused, to the microsecond: a single step's frame (".") can be less
+       than a millisecond of simulated time */
+    snprintf(seg[n++], 64, "t=%.*fs", a->paused ? 6 : 3, t);
     /* cycles: the drive phase over 2 pi is the true count after a change of nu;
      * t nu is shown, which equals it while nu has not changed */
     snprintf(seg[n++], 64, "cyc=%.1f", t * nu);
