@@ -49,6 +49,7 @@ static const bench_case cases[] = {
     { "fig2", "fig2-segregation, default contact model (t_c = 50 us, dt = t_c/50, Coulomb)", 'f', 1, 0, 0 },
     { "threads", "lammps-parity at threads = 1 and 2", 'p', 1, 1, 0 },
     { "scaling", "lammps-parity at 1x, 10x and 100x N in one process, timed in alternating slices", 'p', 1, 1, 0 },
+    { "scaling-sampled", "as scaling, with parity-sampled's observables (slices of 200 steps at 100x: one sample each)", 'p', 1, 1, 2 },
 };
 #define N_CASES (sizeof cases / sizeof cases[0])
 
@@ -161,6 +162,7 @@ static double peak_rss_mb(void)
 #define SCALING_SIZES 3
 static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t timed)
 {
+    const char *label = c->observables ? "sampled" : "scale"; /* rows: label-1x, ... */
     static const double scale[SCALING_SIZES] = { 1.0, 10.0, 100.0 };
     bench_world b[SCALING_SIZES];
     size_t n[SCALING_SIZES];
@@ -175,13 +177,13 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
         vl_scene s = scene_of(c, scale[k]);
         vl_status st;
         if (bench_world_open(&b[k], &s, &st) != 0) {
-            printf("scale-%gx\tFAILED\t%s\n", scale[k], st.message);
+            printf("%s-%gx\tFAILED\t%s\n", label, scale[k], st.message);
             return 1;
         }
         n[k] = vl_world_particles(b[k].w).n;
         slice[k] = big * (uint64_t)llround(scale[SCALING_SIZES - 1] / scale[k]);
         if (vl_world_step(b[k].w, warm) != VL_OK) {
-            printf("scale-%gx\tFAILED\t%s\n", scale[k], vl_world_status(b[k].w)->message);
+            printf("%s-%gx\tFAILED\t%s\n", label, scale[k], vl_world_status(b[k].w)->message);
             return 1;
         }
     }
@@ -192,7 +194,7 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
             vl_code code = vl_world_step(b[k].w, slice[k]);
             double t1 = bench_now_s(), c1 = bench_cpu_s();
             if (code != VL_OK) {
-                printf("scale-%gx\tFAILED\t%s\n", scale[k], vl_world_status(b[k].w)->message);
+                printf("%s-%gx\tFAILED\t%s\n", label, scale[k], vl_world_status(b[k].w)->message);
                 return 1;
             }
             const double ps = (double)n[k] * (double)slice[k];
@@ -212,13 +214,13 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
             ns[r] = cpu[k][r];
         }
         const double med_ns = bench_median(ns, reps), med_wall = bench_median(wall[k], reps);
-        printf("scale-%gx\t%zu\t%llu\t%llu\t%d\t%.3f\t%.4g\t%.4g\t%.4g\t%.4g\t%.1f\t%.0f\t%016llx\n",
-               scale[k], n[k], (unsigned long long)warm, (unsigned long long)(slice[k] * (uint64_t)reps),
+        printf("%s-%gx\t%zu\t%llu\t%llu\t%d\t%.3f\t%.4g\t%.4g\t%.4g\t%.4g\t%.1f\t%.0f\t%016llx\n",
+               label, scale[k], n[k], (unsigned long long)warm, (unsigned long long)(slice[k] * (uint64_t)reps),
                reps, med_ns, 1e9 / med_ns, med_wall, lo, hi, peak_rss_mb(),
                (double)vl_world_size(&s) / (double)n[k], (unsigned long long)vl_world_hash(b[k].w));
     }
     /* bench_median sorts: the rounds' 100x/1x come out in order */
-    printf("scaling-paired\t%.4f\t%.4f\t", bench_median(ratio[1], reps), bench_median(ratio[2], reps));
+    printf("%s-paired\t%.4f\t%.4f\t", label, bench_median(ratio[1], reps), bench_median(ratio[2], reps));
     for (int r = 0; r < reps; r++) printf("%s%.2f", r ? " " : "", ratio[2][r]);
     printf("\n");
     for (int k = 0; k < SCALING_SIZES; k++) bench_world_close(&b[k]);
@@ -263,7 +265,7 @@ int main(int argc, char **argv)
     int64_t n = vl_scene_count(&s, 0) + vl_scene_count(&s, 1);
     double bytes_per = (double)vl_world_size(&s) / (double)n;
 
-    if (!strcmp(c->name, "scaling")) {
+    if (!strncmp(c->name, "scaling", strlen("scaling"))) {
         if (scale != 1.0) usage();
         return run_scaling(c, reps, (uint64_t)warm, (uint64_t)timed);
     }

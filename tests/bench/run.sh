@@ -22,9 +22,10 @@
 #                 the median slice, the ratio the median of the rounds' own 100x/1x (the
 #                 host's speed moves by up to 2x within seconds: runs a minute apart measured
 #                 the host)
-#   sampled       parity with every observable and a sample every 200 steps, at 1x (median of
-#                 3) and 100x (one run): 2,000 steps untimed, 2,000 timed (10 samples): what the
-#                 samples' pair searches (G(r) of every pair type, the clusters) cost as N grows
+#   sampled       parity with every observable and a sample every 200 steps, at 1x, 10x and
+#                 100x as the scaling rows (bench_speed scaling-sampled): 2,000 steps untimed,
+#                 then 16 rounds of one slice per size (200 steps of 100x: one sample): what
+#                 the samples (G(r) of every pair type, the clusters, ...) cost as N grows
 #   lammps        LAMMPS's run.sh one run at a time, 3 rounds, each after a parity run of the
 #                 same protocol: the ratio is also given as the median of the rounds' own ratios
 #   threads       parity at threads = 1 and 2: hashes must be equal
@@ -45,9 +46,9 @@ trap 'rm -rf "$TMP"' EXIT INT TERM
 
 P=79760        # lammps-parity steps per vibration period
 F=33333        # fig2 steps per period (dt = 1 us)
-REPS=5; SREPS=3; SW=10000; ST=10000; SLICES=64; SLICE=50
+REPS=5; SREPS=3; SW=10000; ST=10000; SLICES=64; SLICE=50; OSLICES=16
 if [ "$QUICK" = 1 ]; then
-  P=8000; F=4000; REPS=3; SREPS=${SREPS_QUICK:-1}; SW=2000; ST=2000; SLICES=16; SLICE=25
+  P=8000; F=4000; REPS=3; SREPS=${SREPS_QUICK:-1}; SW=2000; ST=2000; SLICES=16; SLICE=25; OSLICES=4
   echo "# QUICK=1: shortened protocol (not the LAMMPS protocol)"
 fi
 
@@ -113,8 +114,12 @@ PAIRED=$(awk -F'\t' '$1 == "scaling-paired" {printf "100x %.2f, 10x %.2f (each r
 
 # every observable, sampled every 200 steps: the samples' pair searches (G(r),
 # clusters) at 1x and 100x N
-row sampled-1x parity-sampled --reps $SREPS --warm 2000 --timed 2000
-row sampled-100x parity-sampled --scale 100 --reps 1 --warm 2000 --timed 2000
+# (as the scaling rows: the sizes in one process, alternating slices of 200
+# steps at 100x, one sample each)
+printf '  running %-22s %s rounds of 200 steps at 100x\n' scaling-sampled "$OSLICES" >&2
+"$BIN" scaling-sampled --reps $OSLICES --warm 2000 --timed $((OSLICES * 200)) >"$TMP/sampled"
+grep -v '^sampled-paired' "$TMP/sampled" >>"$TMP/rows"
+OPAIRED=$(awk -F'\t' '$1 == "sampled-paired" {printf "100x %.2f, 10x %.2f (each round'"'"'s 100x/1x, sorted: %s)", $3, $2, $4}' "$TMP/sampled")
 
 LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
 if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
@@ -155,10 +160,11 @@ printf '  running %-22s\n' streams >&2
     "$TMP/rows"
   echo
   awk -F'\t' -v lr="$LAMMPS_RATE" -v lc="$LAMMPS_CPU_RATE" -v paired="$PAIRED" -v lp="${LAMMPS_PAIRED:-}" \
-      -v sk_full="$SKIP_FULL" -v sk_cou="$SKIP_COU" -v sk_fr="$SKIP_FR" '
+      -v sk_full="$SKIP_FULL" -v sk_cou="$SKIP_COU" -v sk_fr="$SKIP_FR" -v opaired="$OPAIRED" '
     $1 == "parity" { p = $7; pw = $8 } $1 == "parity-full" { full = $6 }
     $1 == "scale-1x" { s1 = $6; n1 = $2 } $1 == "scale-10x" { s10 = $6; n10 = $2 } $1 == "scale-100x" { s100 = $6; n100 = $2; rss100 = $11 }
-    $1 == "sampled-1x" { o1 = $6 } $1 == "sampled-100x" { o100 = $6; on100 = $2; orss100 = $11 }
+    $1 == "sampled-1x" { o1 = $6; on1 = $2 } $1 == "sampled-10x" { on10 = $2 }
+    $1 == "sampled-100x" { o100 = $6; on100 = $2; orss100 = $11 }
     END {
       if (lr != "") {
         printf "  LAMMPS 1 core, same run: %.4g particle-steps/s (wall, median), %.4g (CPU time)\n", lr, lc
@@ -166,9 +172,9 @@ printf '  running %-22s\n' streams >&2
       } else print "  LAMMPS: not run (lmp not installed or LAMMPS_REPS=0)"
       if (full > 0) printf "  skipping (cost per particle-step, median of the ratios paired by round): no observables / full = %s; kernels against history (no observables): coulomb %s, frictionless %s\n", sk_full, sk_cou, sk_fr
       if (s1 > 0) printf "  scaling (ns per particle-step relative to 1x, bound 1.5 at 100x): median slices 10x %.2f, 100x %.2f; median of the rounds: %s\n", s10 / s1, s100 / s1, paired
-      if (o1 > 0 && o100 > 0) printf "  every observable, a sample every 200 steps: 100x costs %.2f x the 1x per particle-step\n", o100 / o1
+      if (o1 > 0 && o100 > 0) printf "  every observable, a sample every 200 steps: 100x costs %.2f x the 1x per particle-step (median slices); median of the rounds: %s\n", o100 / o1, opaired
       if (n100 > 0) printf "  memory (bound 1024 bytes per particle, all included): peak RSS of the scaling process (1x, 10x and 100x at once) %.0f bytes per particle\n", rss100 * 1048576 / (n1 + n10 + n100)
-      if (on100 > 0) printf "  memory with every observable at 100x (sampled-100x): peak RSS %.0f bytes per particle\n", orss100 * 1048576 / on100
+      if (on100 > 0) printf "  memory with every observable (the sampled process, 1x, 10x and 100x at once): peak RSS %.0f bytes per particle\n", orss100 * 1048576 / (on1 + on10 + on100)
     }' "$TMP/rows"
   awk -F'\t' '$2 == "FAILED" {print "  threads: FAILED " $3; next}
     {printf "  threads: hash at 1 thread %s, at 2 threads %s: %s; wall rate 1 thread %s, 2 threads %s p-steps/s (%.2fx)\n", $8, $9, $10, $6, $7, $7 / $6}' \
