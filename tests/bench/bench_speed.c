@@ -23,7 +23,7 @@
  * round). The host's speed moves by up to 2x over minutes; slices a few
  * seconds apart see the same host, so each round's 100x/1x is a ratio of the
  * code, not of the load. One row per size (reps = slices, wall min..max over
- * the slices), then "scaling-paired" with the median of the rounds' 10x/1x
+ * the slices), then "scale-paired" with the median of the rounds' 10x/1x
  * and 100x/1x by CPU time and every round's 100x/1x, sorted. */
 #include "bench.h"
 

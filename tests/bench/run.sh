@@ -109,8 +109,8 @@ SKIP_FR=$(paired parity-frictionless parity-noobs "$TMP/skip")
 # bench_speed.c); its peak RSS covers the three worlds at once
 printf '  running %-22s %s rounds of %s steps at 100x\n' scaling "$SLICES" "$SLICE" >&2
 "$BIN" scaling --reps $SLICES --warm $SW --timed $((SLICES * SLICE)) >"$TMP/scale"
-grep -v '^scaling-paired' "$TMP/scale" >>"$TMP/rows"
-PAIRED=$(awk -F'\t' '$1 == "scaling-paired" {printf "100x %.2f, 10x %.2f (each round'"'"'s 100x/1x, sorted: %s)", $3, $2, $4}' "$TMP/scale")
+grep -v '^scale-paired' "$TMP/scale" >>"$TMP/rows"
+PAIRED=$(awk -F'\t' '$1 == "scale-paired" {printf "100x %.2f, 10x %.2f (each round'"'"'s 100x/1x, sorted: %s)", $3, $2, $4}' "$TMP/scale")
 
 # every observable, sampled every 200 steps: the samples' pair searches (G(r),
 # clusters) at 1x and 100x N
