@@ -8,7 +8,6 @@
 #include "internal.h"
 
 #include <float.h>
-
 #include <math.h>
 #include <string.h>
 
@@ -269,7 +268,7 @@ void vl__rebuild(vl_world *w)
             if (!(a->z[i] - r >= lo)) lo = a->z[i] - r; /* a NaN makes the bound fail */
             if (!(a->z[i] + r <= hi)) hi = a->z[i] + r;
             const double v2 = a->vx[i] * a->vx[i] + a->vy[i] * a->vy[i] + a->vz[i] * a->vz[i];
-            if (!(v2 <= v2max)) v2max = v2; /* a NaN gives no bound (below) */
+            if (v2 > v2max) v2max = v2; /* a NaN speed: the drift's speed check stops the step */
         }
         a->plate_lo[b / VL_PLATE_BLOCK] = lo;
         a->plate_hi[b / VL_PLATE_BLOCK] = hi;

@@ -701,41 +701,46 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double bo
  * is the spin already (VL_MARK_STALE). The same arithmetic as
  * kick6_open/kick3_open then drift3 for those spheres, so the same bits,
  * from about half the memory traffic: f, the torque, the spin and the
- * inverse inertia are not read, and vx, vy, the spin not written. */
-static inline __attribute__((always_inline)) int
-kick_drift_free(size_t n, double h, double dt, double lim2, double half_skin2, double bound2,
-                double *restrict x, double *restrict y, double *restrict z,
-                const double *restrict vx, const double *restrict vy, double *restrict vz,
-                const double *restrict dvz, double *restrict px, double *restrict py,
-                double *restrict pz,
-                const double *restrict x0, const double *restrict y0,
-                const double *restrict z0, const bool closing, const bool predict,
-                const bool test)
+ * inverse inertia are not read, and vx, vy, the spin not written. This is
+ * one such sphere's (for kick_drift_free and kick_drift_untested); it
+ * returns the square of its move [m^2]. No restrict here: on an inlined
+ * helper's parameters it stops gcc 12 vectorising the callers' loops (their
+ * own restrict pointers say the arrays do not overlap). */
+static inline __attribute__((always_inline)) double
+free_kick_drift(size_t i, double dt, double *x, double *y, double *z, const double *vx,
+                const double *vy, double *vz, const double *dvz, double *px, double *py,
+                double *pz, const bool closing, const bool predict)
 {
-    /* as in drift3; without `test`, x0 is not read and DRIFT_OVER is found
-       instead of DRIFT_MOVED */
-    double fast = 0.0, moved = 0.0, over = 0.0;
+    double uz = vz[i];
+    if (closing) uz += dvz[i];
+    uz += dvz[i];
+    vz[i] = uz;
+    if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + dvz[i]; }
+    const double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
+    x[i] += dx;
+    y[i] += dy;
+    z[i] += dz;
+    return dx * dx + dy * dy + dz * dz;
+}
+
+/* free_kick_drift over n spheres, with drift3's speed and displacement tests. */
+static inline __attribute__((always_inline)) int
+kick_drift_free(size_t n, double dt, double lim2, double half_skin2, double *restrict x,
+                double *restrict y, double *restrict z, const double *restrict vx,
+                const double *restrict vy, double *restrict vz, const double *restrict dvz,
+                double *restrict px, double *restrict py, double *restrict pz,
+                const double *restrict x0, const double *restrict y0,
+                const double *restrict z0, const bool closing, const bool predict)
+{
+    double fast = 0.0, moved = 0.0; /* as in drift3 */
     for (size_t i = 0; i < n; i++) {
-        double uz = vz[i];
-        if (closing) uz += dvz[i];
-        uz += dvz[i];
-        vz[i] = uz;
-        if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + dvz[i]; }
-        double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
-        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double d2 = free_kick_drift(i, dt, x, y, z, vx, vy, vz, dvz, px, py, pz, closing,
+                                          predict);
         fast = d2 <= lim2 ? fast : 1.0;
-        if (!test) over = d2 <= bound2 ? over : 1.0;
-        double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
-        x[i] = nx;
-        y[i] = ny;
-        z[i] = nz;
-        if (test) {
-            double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
-            moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
-        }
+        double ex = x[i] - x0[i], ey = y[i] - y0[i], ez = z[i] - z0[i];
+        moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
     }
-    return (fast != 0.0 ? DRIFT_FAST : 0) | (moved != 0.0 ? DRIFT_MOVED : 0) |
-           (over != 0.0 ? DRIFT_OVER : 0);
+    return (fast != 0.0 ? DRIFT_FAST : 0) | (moved != 0.0 ? DRIFT_MOVED : 0);
 }
 
 /* The displacement test alone, for n spheres already drifted. */
@@ -766,19 +771,17 @@ static inline bool block_free(const uint8_t *mark)
 static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e);
 
 /* kick_drift_free over the unmarked spheres [i, j), the variant's flags made
- * constants; with `test` the displacement test, else the move bound's. */
-static inline __attribute__((always_inline)) int
-free_run(vl_world *w, size_t i, size_t j, bool closing, const bool test)
+ * constants. */
+static int free_run(vl_world *w, size_t i, size_t j, bool closing)
 {
     vl_arrays *a = &w->a;
     const bool pred = a->px != NULL;
-    const double h = 0.5 * w->dt, lim2 = w->step_limit * w->step_limit,
-                 half_skin2 = 0.25 * w->skin * w->skin, bound2 = w->move_bound * w->move_bound;
-#define FREE(closing, predict)                                                               \
-    kick_drift_free(j - i, h, w->dt, lim2, half_skin2, bound2, a->x + i, a->y + i, a->z + i,  \
-                    a->vx + i, a->vy + i, a->vz + i, a->free_dvz + i, pred ? a->px + i : NULL, \
-                    pred ? a->py + i : NULL, pred ? a->pz + i : NULL, a->x0 + i, a->y0 + i,    \
-                    a->z0 + i, closing, predict, test)
+    const double lim2 = w->step_limit * w->step_limit, half_skin2 = 0.25 * w->skin * w->skin;
+#define FREE(closing, predict)                                                                 \
+    kick_drift_free(j - i, w->dt, lim2, half_skin2, a->x + i, a->y + i, a->z + i, a->vx + i,    \
+                    a->vy + i, a->vz + i, a->free_dvz + i, pred ? a->px + i : NULL,             \
+                    pred ? a->py + i : NULL, pred ? a->pz + i : NULL, a->x0 + i, a->y0 + i,     \
+                    a->z0 + i, closing, predict)
     if (pred) return closing ? FREE(true, true) : FREE(false, true);
     return closing ? FREE(true, false) : FREE(false, false);
 #undef FREE
@@ -799,20 +802,11 @@ kick_drift_untested(size_t nblk, double dt, double lim2, double bound2, double *
     double fast = 0.0, o = 0.0;
     size_t b = 0;
     while (b < nblk && !over[b]) {
-        for (size_t k = 0; k < FREE_BLOCK; k++) { /* kick_drift_free's arithmetic */
-            const size_t i = b * FREE_BLOCK + k;
-            double uz = vz[i];
-            if (closing) uz += dvz[i];
-            uz += dvz[i];
-            vz[i] = uz;
-            if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + dvz[i]; }
-            double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
-            const double d2 = dx * dx + dy * dy + dz * dz;
+        for (size_t k = 0; k < FREE_BLOCK; k++) {
+            const double d2 = free_kick_drift(b * FREE_BLOCK + k, dt, x, y, z, vx, vy, vz, dvz,
+                                              px, py, pz, closing, predict);
             fast = d2 <= lim2 ? fast : 1.0;
             o = d2 <= bound2 ? o : 1.0;
-            x[i] += dx;
-            y[i] += dy;
-            z[i] += dz;
         }
         b++;
         if (o != 0.0) break;
@@ -858,7 +852,7 @@ static int free_run_bounded(vl_world *w, size_t i, size_t j, bool closing)
         }
         size_t m = i;
         while (m < j && over[m / FREE_BLOCK]) m += FREE_BLOCK;
-        if (m > i) flags |= free_run(w, i, m, closing, true);
+        if (m > i) flags |= free_run(w, i, m, closing);
         i = m;
     }
     return flags;
@@ -885,7 +879,7 @@ static int kick_drift_range(vl_world *w, bool spin, bool closing, size_t b, size
         size_t j = i;
         while (j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])) j += FREE_BLOCK;
         if (j > i) {
-            flags |= bounded ? free_run_bounded(w, i, j, closing) : free_run(w, i, j, closing, true);
+            flags |= bounded ? free_run_bounded(w, i, j, closing) : free_run(w, i, j, closing);
             i = j;
         }
         /* then marked blocks up to the next free one (or the end) */

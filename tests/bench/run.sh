@@ -105,12 +105,17 @@ for c in parity-full parity-coulomb parity-frictionless parity-noobs; do median_
 SKIP_FULL=$(paired parity-noobs parity-full "$TMP/skip")
 SKIP_COU=$(paired parity-coulomb parity-noobs "$TMP/skip")
 SKIP_FR=$(paired parity-frictionless parity-noobs "$TMP/skip")
+# rounds_line LABEL FILE: bench_speed's LABEL line (the rounds' medians and
+# 100x/1x) in words
+rounds_line() {
+  awk -F'\t' -v want="$1" '$1 == want {printf "100x %.2f, 10x %.2f (each round'"'"'s 100x/1x, sorted: %s)", $3, $2, $4}' "$2"
+}
 # Scaling: the three sizes in one process, in alternating slices (see
 # bench_speed.c); its peak RSS covers the three worlds at once
 printf '  running %-22s %s rounds of %s steps at 100x\n' scaling "$SLICES" "$SLICE" >&2
 "$BIN" scaling --reps $SLICES --warm $SW --timed $((SLICES * SLICE)) >"$TMP/scale"
 grep -v '^scale-paired' "$TMP/scale" >>"$TMP/rows"
-PAIRED=$(awk -F'\t' '$1 == "scale-paired" {printf "100x %.2f, 10x %.2f (each round'"'"'s 100x/1x, sorted: %s)", $3, $2, $4}' "$TMP/scale")
+PAIRED=$(rounds_line scale-paired "$TMP/scale")
 
 # every observable, sampled every 200 steps: the samples' pair searches (G(r),
 # clusters) at 1x and 100x N
@@ -119,7 +124,7 @@ PAIRED=$(awk -F'\t' '$1 == "scale-paired" {printf "100x %.2f, 10x %.2f (each rou
 printf '  running %-22s %s rounds of 200 steps at 100x\n' scaling-sampled "$OSLICES" >&2
 "$BIN" scaling-sampled --reps $OSLICES --warm 2000 --timed $((OSLICES * 200)) >"$TMP/sampled"
 grep -v '^sampled-paired' "$TMP/sampled" >>"$TMP/rows"
-OPAIRED=$(awk -F'\t' '$1 == "sampled-paired" {printf "100x %.2f, 10x %.2f (each round'"'"'s 100x/1x, sorted: %s)", $3, $2, $4}' "$TMP/sampled")
+OPAIRED=$(rounds_line sampled-paired "$TMP/sampled")
 
 LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
 if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
