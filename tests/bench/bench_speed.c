@@ -166,6 +166,7 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
     static const double scale[SCALING_SIZES] = { 1.0, 10.0, 100.0 };
     bench_world b[SCALING_SIZES];
     size_t n[SCALING_SIZES];
+    double bytes_per[SCALING_SIZES]; /* vl_world_size over N */
     uint64_t slice[SCALING_SIZES];
     double cpu[SCALING_SIZES][BENCH_MAX_REPS], wall[SCALING_SIZES][BENCH_MAX_REPS];
     const uint64_t big = timed / (uint64_t)reps;
@@ -181,6 +182,7 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
             return 1;
         }
         n[k] = vl_world_particles(b[k].w).n;
+        bytes_per[k] = (double)vl_world_size(&s) / (double)n[k];
         slice[k] = big * (uint64_t)llround(scale[SCALING_SIZES - 1] / scale[k]);
         if (vl_world_step(b[k].w, warm) != VL_OK) {
             printf("%s-%gx\tFAILED\t%s\n", label, scale[k], vl_world_status(b[k].w)->message);
@@ -206,7 +208,6 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
     for (int k = 0; k < SCALING_SIZES; k++)
         for (int r = 0; r < reps; r++) ratio[k][r] = cpu[k][r] / cpu[0][r];
     for (int k = 0; k < SCALING_SIZES; k++) {
-        vl_scene s = scene_of(c, scale[k]);
         double lo = wall[k][0], hi = wall[k][0], ns[BENCH_MAX_REPS];
         for (int r = 0; r < reps; r++) {
             if (wall[k][r] < lo) lo = wall[k][r];
@@ -217,7 +218,7 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
         printf("%s-%gx\t%zu\t%llu\t%llu\t%d\t%.3f\t%.4g\t%.4g\t%.4g\t%.4g\t%.1f\t%.0f\t%016llx\n",
                label, scale[k], n[k], (unsigned long long)warm, (unsigned long long)(slice[k] * (uint64_t)reps),
                reps, med_ns, 1e9 / med_ns, med_wall, lo, hi, peak_rss_mb(),
-               (double)vl_world_size(&s) / (double)n[k], (unsigned long long)vl_world_hash(b[k].w));
+               bytes_per[k], (unsigned long long)vl_world_hash(b[k].w));
     }
     /* bench_median sorts: the rounds' 100x/1x come out in order */
     printf("%s-paired\t%.4f\t%.4f\t", label, bench_median(ratio[1], reps), bench_median(ratio[2], reps));
@@ -226,7 +227,6 @@ static int run_scaling(const bench_case *c, int reps, uint64_t warm, uint64_t ti
     for (int k = 0; k < SCALING_SIZES; k++) bench_world_close(&b[k]);
     return 0;
 }
-
 
 static void usage(void)
 {
