@@ -44,8 +44,8 @@ TUI_SRC   := $(wildcard tui/*.c)
 HL_SRC    := $(wildcard headless/*.c)
 TEST_SRC  := $(wildcard tests/test_*.c)
 TEST_BIN  := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
-BENCH_SRC := $(wildcard tests/bench/*.c)
-BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
+BENCH_SRC := $(wildcard bench/*.c)
+BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
 
 .PHONY: all deps lib run test check sanitize validate bench bench-accuracy stress figures fuzz install clean
@@ -82,7 +82,7 @@ $(BUILD)/tests/%: tests/%.c $(LIB)
 	@$(if $(Q),echo "  TEST    $@")
 	$(Q)$(CC) $(VL_CFLAGS) -Itests $< $(LIB) -o $@ $(LDFLAGS) $(CMOCKA_LIBS) $(VL_LIBS) -ldl
 
-$(BUILD)/bench/%: tests/bench/%.c $(LIB)
+$(BUILD)/bench/%: bench/%.c $(LIB)
 	@mkdir -p $(dir $@)
 	$(Q)$(CC) $(VL_CFLAGS) $< $(LIB) -o $@ $(LDFLAGS) $(VL_LIBS)
 
@@ -115,16 +115,16 @@ sanitize: deps
 
 bench: all $(BENCH_BIN)
 	$(Q)sh .ci/install-deps lammps python3
-	$(Q)BUILD=$(BUILD) sh tests/bench/run.sh
+	$(Q)BUILD=$(BUILD) sh bench/run.sh
 
 bench-accuracy: deps
 	$(Q)sh .ci/install-deps gnuplot
 	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_accuracy
-	$(Q)BUILD=$(BUILD) sh tests/bench/accuracy.sh
+	$(Q)BUILD=$(BUILD) sh bench/accuracy.sh
 
 stress: deps
 	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_stress
-	$(Q)BUILD=$(BUILD) sh tests/bench/stress.sh
+	$(Q)BUILD=$(BUILD) sh bench/stress.sh
 
 # libFuzzer (clang, ASan + UBSan) on the preset and recording readers and the
 # checkpoint reader, FUZZ_RUNS executions each: tests/fuzz/README.md.

@@ -12,7 +12,7 @@
 #include <string.h>
 #include <time.h>
 
-/* The paper's common parameters (DESIGN section 3). */
+/* The paper's common parameters (docs/presets.md). */
 #define BENCH_R_LARGE_M 4.0e-3          /* large radius [m] */
 #define BENCH_SIZE_RATIO 3.33           /* r_L / r_s [1] */
 #define BENCH_GAP_M 9.2e-3              /* plate gap h = 2.3 r_L [m] */
@@ -20,14 +20,14 @@
 #define BENCH_NU_HZ 30.0                /* drive frequency [Hz] */
 #define BENCH_GAMMA 3.5                 /* drive strength [1] */
 
-/* The LAMMPS peer scene (/work/shared/peers/lammps/README.md). */
+/* The LAMMPS parity scene (bench/lammps/in.parity, presets/lammps-parity.ini). */
 #define PARITY_BOX_M 0.180              /* L = 45 r_L [m] */
 #define PARITY_N_LARGE 147
 #define PARITY_N_SMALL 3285
 #define PARITY_STIFFNESS_N_M 4.0e6      /* one k_n for every contact [N/m] */
 #define PARITY_STEPS_PER_PERIOD 79760   /* dt = 1 / (30 Hz * 79760) */
 
-/* The fig2 scene (DESIGN section 3): L = 160 mm, 116 large + 2595 small. */
+/* The fig2 scene (docs/presets.md): L = 160 mm, 116 large + 2595 small. */
 #define FIG2_BOX_M 0.160
 #define FIG2_N_LARGE 116
 #define FIG2_N_SMALL 2595

@@ -1,5 +1,5 @@
 # accuracy.gp -- log-log plots of error against CPU time from accuracy.tsv
-# (run in docs/bench by tests/bench/accuracy.sh). One colour per integrator;
+# (run in docs/bench by bench/accuracy.sh). One colour per integrator;
 # along a curve dt goes from t_c/10 (left, cheap) to t_c/200 (right).
 set terminal pngcairo size 1000,640 enhanced font ",11"
 set logscale xy

@@ -1,4 +1,4 @@
-/* bench_stress.c -- the stability stress map (DESIGN section 7, issue 6).
+/* bench_stress.c -- the stability stress map (docs/accuracy.md).
  *
  *   bench_stress [--list] [NAME ...]
  *

@@ -1,4 +1,4 @@
-/* bench_accuracy.c -- run time against error (DESIGN section 7, issue 6).
+/* bench_accuracy.c -- run time against error (docs/accuracy.md).
  *
  *   bench_accuracy [a|b|c|d ...] [--quick]
  *

@@ -1,7 +1,7 @@
 #!/bin/sh
 # run.sh -- `make bench`: throughput table, side by side with LAMMPS when installed.
 #
-#   BUILD=build sh tests/bench/run.sh          (make bench sets BUILD)
+#   BUILD=build sh bench/run.sh                (make bench sets BUILD)
 #   QUICK=1 ...                                 (shorter protocol everywhere, for a smoke run;
 #                                                SREPS_QUICK=3 keeps 3 rounds of the median-of-3 rows)
 #   LAMMPS_REPS=3 ...                           (LAMMPS repetitions; 0 skips LAMMPS)
@@ -26,8 +26,8 @@
 #                 100x as the scaling rows (bench_speed scaling-sampled): 2,000 steps untimed,
 #                 then 16 rounds of one slice per size (200 steps of 100x: one sample): what
 #                 the samples (G(r) of every pair type, the clusters, ...) cost as N grows
-#   lammps        LAMMPS's run.sh one run at a time, 3 rounds, each after a parity run of the
-#                 same protocol: the ratio is also given as the median of the rounds' own ratios
+#   lammps        bench/lammps/run.sh (the deck in.parity) one run at a time, 3 rounds, each
+#                 after a parity run of the same protocol: the ratio is also given as the median of the rounds' own ratios
 #   threads       parity at threads = 1 and 2: hashes must be equal
 #   streams       bench_streams: 24 doubles per sphere as 24 arrays or 8 triples, at 1x and 100x
 # The table goes to stdout and to docs/bench/speed.tsv.
@@ -35,7 +35,7 @@ set -eu
 BUILD=${BUILD:-build}
 BIN="$BUILD/bench/bench_speed"
 HERE=$(cd "$(dirname "$0")" && pwd)
-ROOT=$(cd "$HERE/../.." && pwd)
+ROOT=$(cd "$HERE/.." && pwd)
 OUTDIR="$ROOT/docs/bench"
 LAMMPS_REPS=${LAMMPS_REPS:-3}
 QUICK=${QUICK:-0}
@@ -127,7 +127,7 @@ grep -v '^sampled-paired' "$TMP/sampled" >>"$TMP/rows"
 OPAIRED=$(rounds_line sampled-paired "$TMP/sampled")
 
 LAMMPS_RATE=""; LAMMPS_CPU_RATE=""
-if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shared/peers/lammps/run.sh ]; then
+if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1; then
   printf '  running %-22s REPS=%s (1 period untimed, 2 timed)\n' lammps "$LAMMPS_REPS" >&2
   [ "$QUICK" = 1 ] && echo "# QUICK=1: LAMMPS still runs its own full protocol"
   # one LAMMPS run per round, each after a vlayer run of the same protocol
@@ -135,7 +135,7 @@ if [ "$LAMMPS_REPS" -gt 0 ] && command -v lmp >/dev/null 2>&1 && [ -f /work/shar
   r=1
   while [ "$r" -le "$LAMMPS_REPS" ]; do
     "$BIN" parity --reps 1 --warm $P --timed $((2 * P)) >"$TMP/vl_round"
-    OUT="$TMP/lmp$r" REPS=1 bash /work/shared/peers/lammps/run.sh >"$TMP/lammps_round" 2>&1 || true
+    OUT="$TMP/lmp$r" REPS=1 sh "$HERE/lammps/run.sh" >"$TMP/lammps_round" 2>&1 || true
     sed "s/^np1 run 1:/np1 round $r:/" "$TMP/lammps_round" >>"$TMP/lammps"
     lr=$(tail -1 "$TMP/lammps_round" | awk '/particle-steps\/s/ {print $1}')
     vw=$(awk -F'\t' '$2 != "FAILED" {print $8}' "$TMP/vl_round")

@@ -1,13 +1,13 @@
 #!/bin/sh
 # stress.sh -- `make stress`: the stability stress map.
-#   BUILD=build sh tests/bench/stress.sh [CASE ...]
+#   BUILD=build sh bench/stress.sh [CASE ...]
 # Writes docs/bench/stress.tsv and prints it as a table. Exit status 1 when a
 # case is BROKEN (a NaN or an escaped particle the health check let through).
 set -eu
 BUILD=${BUILD:-build}
 BIN="$BUILD/bench/bench_stress"
 HERE=$(cd "$(dirname "$0")" && pwd)
-ROOT=$(cd "$HERE/../.." && pwd)
+ROOT=$(cd "$HERE/.." && pwd)
 OUT="$ROOT/docs/bench"
 [ -x "$BIN" ] || { echo "stress.sh: $BIN not built" >&2; exit 1; }
 mkdir -p "$OUT"

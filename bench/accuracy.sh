@@ -1,6 +1,6 @@
 #!/bin/sh
 # accuracy.sh -- `make bench-accuracy`: run time against error.
-#   BUILD=build sh tests/bench/accuracy.sh [a|b|c|d ...]   (default: all parts)
+#   BUILD=build sh bench/accuracy.sh [a|b|c|d ...]   (default: all parts)
 #   QUICK=1 ...   part (c) on a quarter-area box (same densities) for 1 + 2 periods
 # Writes docs/bench/accuracy.tsv and the log-log plots docs/bench/accuracy-*.png,
 # and prints a summary table.
@@ -8,7 +8,7 @@ set -eu
 BUILD=${BUILD:-build}
 BIN="$BUILD/bench/bench_accuracy"
 HERE=$(cd "$(dirname "$0")" && pwd)
-ROOT=$(cd "$HERE/../.." && pwd)
+ROOT=$(cd "$HERE/.." && pwd)
 OUT="$ROOT/docs/bench"
 [ -x "$BIN" ] || { echo "accuracy.sh: $BIN not built" >&2; exit 1; }
 mkdir -p "$OUT"
