@@ -1,7 +1,9 @@
 # vlayer -- plain Makefile.
 #   make            the core library and both front ends
 #   make run        the TUI on presets/default.ini
-#   make test       the whole test suite (unit, physics, determinism, fronts)
+#   make test       the whole test suite (unit, physics, determinism, fronts);
+#                   make test T=test_observe runs one test (or several, T="a b")
+#   make check      the fast unit tests only (no TUI or tmux, no long physics)
 #   make sanitize   the suite under ASan + UBSan
 #   make bench      throughput, side by side with LAMMPS when installed
 #   make bench-accuracy   run time against error (docs/bench/accuracy.tsv, PNGs)
@@ -90,15 +92,25 @@ run: all
 	$(BUILD)/vlayer presets/default.ini
 
 # The golden-hash test is also built at -O0 and -O2: the hash must not depend
-# on the optimisation level (the default is -O3).
+# on the optimisation level (the default is -O3). T= names the tests to run
+# (a cmocka binary or a tests/*_test.sh, with or without .sh); everything is
+# still built, so a named shell test finds the fronts.
+T ?=
 test: deps
 	$(Q)sh .ci/install-deps tmux python3
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(TEST_BIN)
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 $(BUILD)/O0/tests/test_determinism
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O2 OPT=-O2 $(BUILD)/O2/tests/test_determinism
-	$(Q)BUILD=$(BUILD) sh tests/run.sh
+	$(Q)BUILD=$(BUILD) T="$(T)" sh tests/run.sh
 
-check: test
+# The fast unit tests, for the edit-build-test loop: every cmocka test but the
+# long physics ones (no front end, tmux or python; about 8 s in all on a
+# loaded 2-core host). make test runs everything.
+SLOW_TESTS  := test_equilibrium test_determinism
+CHECK_TESTS ?= $(filter-out $(SLOW_TESTS),$(TEST_SRC:tests/%.c=%))
+check: deps
+	$(Q)$(MAKE) --no-print-directory lib $(CHECK_TESTS:%=$(BUILD)/tests/%)
+	$(Q)BUILD=$(BUILD) T="$(CHECK_TESTS)" sh tests/run.sh
 
 # Longer physics validation (equilibrium depletion fit to 20 %, tracer drift):
 # several minutes on two cores.

@@ -8,6 +8,10 @@
 # shell test once. The last line is exactly "N passed, N failed"; the exit
 # status is nonzero when anything failed. VL_SANITIZE=1 (make sanitize) sets
 # the sanitizers' options.
+# T="NAME..." (make test T=test_observe, make check) runs only the named
+# tests: a cmocka binary (test_determinism also takes its -O0 and -O2 builds)
+# or a shell test (tui_test or tui_test.sh). A name that matches nothing is a
+# failure, so a typo cannot pass.
 set -u
 cd "$(dirname "$0")/.." || exit 2
 BUILD=${BUILD:-build}
@@ -18,6 +22,17 @@ if [ "${VL_SANITIZE:-0}" = 1 ]; then
   UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   export ASAN_OPTIONS UBSAN_OPTIONS
 fi
+
+T=${T:-}
+# wanted NAME: true when T is empty or names NAME (NAME.sh for a shell test)
+wanted() {
+  [ -z "$T" ] && return 0
+  for t in $T; do
+    [ "$t" = "$1" ] || [ "$t.sh" = "$1" ] && return 0
+  done
+  return 1
+}
+ran="" # the names of T that matched something
 
 passed=0
 failed=0
@@ -63,10 +78,13 @@ for bin in "$BUILD"/tests/test_*; do
   [ -f "$bin" ] && [ -x "$bin" ] || continue
   case "$bin" in *.d|*.o) continue ;; esac
   found=1
-  run_cmocka "$bin" "$(basename "$bin")"
+  name=$(basename "$bin")
+  wanted "$name" || continue
+  ran="$ran $name"
+  run_cmocka "$bin" "$name"
 done
 for opt in O0 O2; do
-  if [ -x "$BUILD/$opt/tests/test_determinism" ]; then
+  if [ -x "$BUILD/$opt/tests/test_determinism" ] && wanted test_determinism; then
     run_cmocka "$BUILD/$opt/tests/test_determinism" "test_determinism (-$opt)"
   fi
 done
@@ -78,6 +96,8 @@ fi
 for sh_test in tests/*_test.sh; do
   [ -f "$sh_test" ] && [ -x "$sh_test" ] || continue
   name=$(basename "$sh_test")
+  wanted "$name" || continue
+  ran="$ran $name"
   echo "== $name"
   t0=$(now)
   "./$sh_test" >"$out" 2>&1
@@ -90,6 +110,14 @@ for sh_test in tests/*_test.sh; do
     *) failed=$((failed + 1)); failures="$failures $name"; verdict="FAILED (status $rc)" ;;
   esac
   echo "   ($name: $verdict, $(elapsed "$t0" "$t1") s)"
+done
+
+for t in $T; do
+  case " $ran " in
+    *" $t "* | *" $t.sh "*) ;;
+    *) echo "no test named $t (in $BUILD/tests or tests/*_test.sh)"
+       failed=$((failed + 1)); failures="$failures $t" ;;
+  esac
 done
 
 [ "$skipped" != 0 ] && echo "skipped: $skipped shell test(s)"
