@@ -1,4 +1,4 @@
-/* observe.c -- observables accumulated while stepping (DESIGN section 5).
+/* observe.c -- observables accumulated while stepping (docs/model.md, Observables).
  *
  * Everything lives in the world block (w->a.obs, laid out from the scene by
  * obs_layout), so a snapshot carries the averages and nothing is allocated

@@ -1,4 +1,4 @@
-/* output.h -- the files of a headless run (DESIGN section 6). */
+/* output.h -- the files of a headless run (docs/headless.md). */
 #ifndef VL_HEADLESS_OUTPUT_H
 #define VL_HEADLESS_OUTPUT_H
 

@@ -8,7 +8,7 @@
  * deliberate malloc/free inside the counted window is seen, so the zero
  * below cannot come from a counter that is never reached.
  *
- * Scene: DESIGN section 3's fig2 layer (r_L = 4 mm, L = 160 mm, 116 large,
+ * Scene: the fig2 layer of docs/presets.md (r_L = 4 mm, L = 160 mm, 116 large,
  * 2595 small) with friction, the history (Cundall-Strack) tangential model
  * and the health checks on, 10,000 steps at Gamma = 3.5, started with random
  * velocities (rms VT_START_SPEED) so that sphere-sphere and sphere-plate

@@ -81,7 +81,7 @@ static void test_every_shipped_preset_parses_checks_and_round_trips(void **state
         count++;
     }
     closedir(d);
-    assert_true(count >= 12); /* DESIGN section 3: twelve named presets */
+    assert_true(count >= 12); /* docs/presets.md: twelve named presets */
 }
 
 static void test_lammps_parity_preset_is_the_peer_scene(void **state)
