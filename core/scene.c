@@ -51,7 +51,7 @@ vl_scene vl_scene_default(void)
     s.duration_s = 0.0;
     s.cycles = 100.0;
     s.warmup_s = 0.0;
-    /* smallest worst-phase restitution and contact-time errors of the four (README) */
+    /* smallest worst-phase restitution and contact-time errors of the four (docs/accuracy.md) */
     s.integrator = VL_INTEGRATOR_VERLET_PREDICT_EDGE;
     s.initial_speed_m_s = 0.0;
     s.skin_m = 0.0;

@@ -167,7 +167,7 @@ typedef struct vl_scene {
     /* numerics and health */
     double skin_m;               /* neighbour-list skin [m]; 0: automatic */
     double max_overlap_fraction; /* health: overlap / smaller radius above this stops [1] */
-    int64_t pair_capacity;       /* neighbour-pair table size; 0: automatic (see README) */
+    int64_t pair_capacity;       /* neighbour-pair table size; 0: automatic (docs/model.md) */
     int threads;                 /* worker threads in the step (same bits at any count) */
 
     vl_measure measure;
