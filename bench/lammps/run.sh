@@ -4,7 +4,7 @@
 # core (median of REPS runs) as its last line.
 #
 #   sh bench/lammps/run.sh                 3 runs
-#   REPS=1 sh bench/lammps/run.sh          one run (about 15 s on a quiet core)
+#   REPS=1 sh bench/lammps/run.sh          one run (3 periods: about 30 s here, 10.1 s a period)
 #   WARM=1 TIMED=2 ...                     untimed and timed periods (79,760 steps each)
 #   OUT=DIR ...                            keep start.data and the logs in DIR
 #                                          (default: a temporary directory, removed)
