@@ -208,12 +208,34 @@ void vl__forces_collect(vl_world *w, size_t b, size_t e);
 /* After a kick has used the forces: spheres [b, e) marked in contact_mark by
  * the last force pass get gravity alone back (the plate pass adds to it). */
 void vl__forces_reset(vl_world *w, size_t b, size_t e);
-void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
 
-/* The health checks record the failure the serial loops meet first: an
- * earlier pass of the step, then a lower slot, whichever thread reports. */
+/* ---- What world.c, step.c and snapshot.c use from the modules below them
+ * (no call between core files goes back up: tests/core_layers_test.sh). */
+
+/* status.c. The health checks record the failure the serial loops meet
+ * first: an earlier pass of the step, then a lower slot, whichever thread
+ * reports. vl__status_of: a status for a call that fails without a world
+ * (fmt takes one string, arg). */
 void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
                  const char *quantity, double value, double limit);
+vl_status vl__status_of(vl_code code, const char *fmt, const char *arg);
+
+/* drive.c: the plates' offset and speed at a step [m, m/s]; the drive set
+ * to gamma and freq [Hz] with the plate's phase continuous. */
+void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
+void vl__drive_set(vl_world *w, double gamma, double freq);
+
+/* place.c: every sphere placed (positions, radius, species), or
+ * VL_ERR_PLACEMENT in *st. */
+vl_code vl__place(vl_world *w, vl_status *st);
+
+/* integrate.c. vl__kick_drift: the opening half kick (and, closing, the
+ * previous step's closing one) and the drift of spheres [b, e), b a multiple
+ * of VL_PLATE_BLOCK; returns VL_DRIFT_FAST and VL_DRIFT_MOVED. vl__kick: the
+ * closing half kick of every sphere. */
+enum { VL_DRIFT_FAST = 1, VL_DRIFT_MOVED = 2, VL_DRIFT_OVER = 4 };
+int vl__kick_drift(vl_world *w, bool spin, bool closing, size_t b, size_t e);
+void vl__kick(vl_world *w, bool spin);
 
 /* Observables (observe.c). */
 size_t vl__obs_size(const vl_scene *s);
