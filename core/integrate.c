@@ -6,8 +6,17 @@
 
 #include <string.h>
 
-/* The loops over spheres take their arrays as restrict parameters: that is
- * what lets the compiler vectorise them (restrict on locals is not used). */
+/* The loops over spheres take their arrays as restrict pointers, parameters
+ * or fields of the structs below passed by value: that is what lets the
+ * compiler vectorise them (restrict on locals is not used). */
+
+/* Three components of one per-sphere quantity, from the span's first sphere. */
+typedef struct vec3 {
+    double *restrict x, *restrict y, *restrict z;
+} vec3;
+typedef struct cvec3 {
+    const double *restrict x, *restrict y, *restrict z;
+} cvec3;
 
 /* The species' inverse inertias, copied into locals (the loops then select
  * between values, which gcc 12 vectorises, where a table lookup it does not). */
@@ -15,11 +24,60 @@ typedef struct inv_by_species {
     double t[VL_MAX_SPECIES];
 } inv_by_species;
 
-static inv_by_species inertia_table(const vl_world *w)
+/* What a kick or drift reads and writes: the arrays (NULL where the scene has
+ * none) and the step's constants. The loops take a range of slots [b, e). */
+typedef struct span {
+    vec3 pos;                  /* [m] */
+    vec3 vel;                  /* [m/s] */
+    vec3 spin;                 /* [rad/s] */
+    cvec3 force;               /* [N] */
+    cvec3 torque;              /* [N m]; NULL without friction */
+    vec3 pvel, pspin;          /* predicted velocity and spin; NULL without predictions */
+    cvec3 pos0;                /* positions at the last rebuild [m] */
+    const double *restrict inv_mass; /* [1/kg] */
+    const double *restrict free_dvz; /* the free sphere's half kick of vz [m/s] */
+    const uint8_t *restrict species;
+    inv_by_species inv_i;      /* [1/(kg m^2)] by species */
+    double h, dt;              /* half step, step [s] */
+    double lim2;               /* square of the largest move in one step [m^2] */
+    double half_skin2;         /* square of half the skin [m^2] */
+    double bound2;             /* square of the move bound [m^2] */
+} span;
+
+
+static cvec3 as_const(vec3 v) { return (cvec3){ v.x, v.y, v.z }; }
+
+/* The same pointers without restrict, for a helper inlined into a loop
+ * (free_kick_drift): restrict on its parameters stops gcc 12 vectorising the
+ * loop; the caller's restrict says the arrays do not overlap. */
+typedef struct ptr3 {
+    double *x, *y, *z;
+} ptr3;
+
+static inline __attribute__((always_inline)) ptr3 plain(vec3 v) { return (ptr3){ v.x, v.y, v.z }; }
+
+static span span_of(const vl_world *w)
 {
-    inv_by_species t;
-    memcpy(t.t, w->species_inv_inertia, sizeof t.t);
-    return t;
+    const vl_arrays *a = &w->a;
+    span s;
+    s.pos = (vec3){ a->x, a->y, a->z };
+    s.vel = (vec3){ a->vx, a->vy, a->vz };
+    s.spin = (vec3){ a->wx, a->wy, a->wz };
+    s.force = (cvec3){ a->fx, a->fy, a->fz };
+    s.torque = (cvec3){ a->tx, a->ty, a->tz };
+    s.pvel = (vec3){ a->px, a->py, a->pz };
+    s.pspin = (vec3){ a->pwx, a->pwy, a->pwz };
+    s.pos0 = (cvec3){ a->x0, a->y0, a->z0 };
+    s.inv_mass = a->inv_mass;
+    s.free_dvz = a->free_dvz;
+    s.species = a->species;
+    memcpy(s.inv_i.t, w->species_inv_inertia, sizeof s.inv_i.t);
+    s.h = 0.5 * w->dt;
+    s.dt = w->dt;
+    s.lim2 = w->step_limit * w->step_limit;
+    s.half_skin2 = 0.25 * w->skin * w->skin;
+    s.bound2 = w->move_bound * w->move_bound;
+    return s;
 }
 
 /* The inverse mass of sphere i from inv, or, inv NULL, its species'
@@ -33,37 +91,9 @@ inverse_of(const double *restrict inv, const uint8_t *restrict species, inv_by_s
     return k == 0 ? tab.t[0] : k == 1 ? tab.t[1] : k == 2 ? tab.t[2] : tab.t[3];
 }
 
-/* v += (dt/2) f / m over one set of three components. */
-static void kick3(size_t n, double h, double *restrict vx, double *restrict vy,
-                  double *restrict vz, const double *restrict fx, const double *restrict fy,
-                  const double *restrict fz, const double *restrict inv_m,
-                  const uint8_t *restrict species, inv_by_species tab)
-{
-    for (size_t i = 0; i < n; i++) {
-        double s = h * inverse_of(inv_m, species, tab, i);
-        vx[i] += s * fx[i];
-        vy[i] += s * fy[i];
-        vz[i] += s * fz[i];
-    }
-}
-
-/* Half kick of velocities (and spins) of spheres [b, e) by the current forces. */
-static void kick_range(vl_world *w, bool spin, size_t b, size_t e)
-{
-    vl_arrays *a = &w->a;
-    const double h = 0.5 * w->dt;
-    kick3(e - b, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
-          a->inv_mass + b, a->species + b, inertia_table(w));
-    if (spin)
-        kick3(e - b, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b, NULL,
-              a->species + b, inertia_table(w));
-}
-
-void vl__kick(vl_world *w, bool spin) { kick_range(w, spin, 0, w->n); }
-
 /* One component's opening half kick v + s f, after the previous step's
  * closing one when `closing` (the same two roundings as two passes, so the
- * same bits). */
+ * same bits); with neither, the closing half kick alone. */
 static inline __attribute__((always_inline)) double
 kick_open(double v, double s, double f, const bool closing)
 {
@@ -71,39 +101,32 @@ kick_open(double v, double s, double f, const bool closing)
     return v + s * f;
 }
 
-/* The opening half kick of three components (kick_open) and,
- * given p, the prediction p = v(t+dt/2) + dt/2 a(t) of v(t+dt) from the same
- * forces. */
+/* The half kick of three components v by f (kick_open), with inverse masses
+ * inv_m or, NULL, the species' inverse inertias, and, with `predict`, the
+ * prediction p = v(t+dt/2) + dt/2 a(t) of v(t+dt) from the same forces. */
 static inline __attribute__((always_inline)) void
-kick3_open(size_t n, double h, double *restrict vx, double *restrict vy, double *restrict vz,
-           const double *restrict fx, const double *restrict fy, const double *restrict fz,
-           const double *restrict inv_m, const uint8_t *restrict species, inv_by_species tab,
-           double *restrict px, double *restrict py, double *restrict pz, const bool closing,
+kick3_open(size_t b, size_t e, double h, vec3 v, cvec3 f, const double *restrict inv_m,
+           const uint8_t *restrict species, inv_by_species tab, vec3 p, const bool closing,
            const bool predict)
 {
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = b; i < e; i++) {
         double s = h * inverse_of(inv_m, species, tab, i);
-        double ux = kick_open(vx[i], s, fx[i], closing), uy = kick_open(vy[i], s, fy[i], closing),
-               uz = kick_open(vz[i], s, fz[i], closing);
-        vx[i] = ux; vy[i] = uy; vz[i] = uz;
-        if (predict) { px[i] = ux + s * fx[i]; py[i] = uy + s * fy[i]; pz[i] = uz + s * fz[i]; }
+        double ux = kick_open(v.x[i], s, f.x[i], closing), uy = kick_open(v.y[i], s, f.y[i], closing),
+               uz = kick_open(v.z[i], s, f.z[i], closing);
+        v.x[i] = ux; v.y[i] = uy; v.z[i] = uz;
+        if (predict) { p.x[i] = ux + s * f.x[i]; p.y[i] = uy + s * f.y[i]; p.z[i] = uz + s * f.z[i]; }
     }
 }
 
-static void kick3_any(size_t n, double h, double *vx, double *vy, double *vz, const double *fx,
-                      const double *fy, const double *fz, const double *inv_m,
-                      const uint8_t *species, inv_by_species tab, double *px, double *py,
-                      double *pz, bool closing)
+/* The closing half kick of velocities (and spins) of every sphere. */
+void vl__kick(vl_world *w, bool spin)
 {
-#define OPEN(c, p) kick3_open(n, h, vx, vy, vz, fx, fy, fz, inv_m, species, tab, px, py, pz, c, p)
-    if (px) {
-        if (closing) OPEN(true, true);
-        else OPEN(false, true);
-    } else {
-        if (closing) OPEN(true, false);
-        else OPEN(false, false);
-    }
-#undef OPEN
+    const span s = span_of(w);
+    kick3_open(0, w->n, s.h, s.vel, s.force, s.inv_mass, s.species, s.inv_i, s.pvel, false,
+               false);
+    if (spin)
+        kick3_open(0, w->n, s.h, s.spin, s.torque, NULL, s.species, s.inv_i, s.pspin, false,
+                   false);
 }
 
 /* Velocities and spins in one loop (the same arithmetic as two kick3_open
@@ -111,47 +134,41 @@ static void kick3_any(size_t n, double h, double *vx, double *vy, double *vz, co
  * do not fit in cache (lammps-parity at 100x N: 4 % faster). With the
  * predictions too, a loop over 22 arrays is slower than two over 10. */
 static inline __attribute__((always_inline)) void
-kick6_open(size_t n, double h, double *restrict vx, double *restrict vy, double *restrict vz,
-           const double *restrict fx, const double *restrict fy, const double *restrict fz,
-           const double *restrict inv_m, double *restrict wx, double *restrict wy,
-           double *restrict wz, const double *restrict tx, const double *restrict ty,
-           const double *restrict tz, const uint8_t *restrict species, inv_by_species inv_i,
-           const bool closing)
+kick6_open(size_t b, size_t e, double h, vec3 v, cvec3 f, const double *restrict inv_m, vec3 w,
+           cvec3 t, const uint8_t *restrict species, inv_by_species inv_i, const bool closing)
 {
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = b; i < e; i++) {
         const double s = h * inv_m[i], q = h * inverse_of(NULL, species, inv_i, i);
-        vx[i] = kick_open(vx[i], s, fx[i], closing);
-        vy[i] = kick_open(vy[i], s, fy[i], closing);
-        vz[i] = kick_open(vz[i], s, fz[i], closing);
-        wx[i] = kick_open(wx[i], q, tx[i], closing);
-        wy[i] = kick_open(wy[i], q, ty[i], closing);
-        wz[i] = kick_open(wz[i], q, tz[i], closing);
+        v.x[i] = kick_open(v.x[i], s, f.x[i], closing);
+        v.y[i] = kick_open(v.y[i], s, f.y[i], closing);
+        v.z[i] = kick_open(v.z[i], s, f.z[i], closing);
+        w.x[i] = kick_open(w.x[i], q, t.x[i], closing);
+        w.y[i] = kick_open(w.y[i], q, t.y[i], closing);
+        w.z[i] = kick_open(w.z[i], q, t.z[i], closing);
     }
 }
 
 /* Drift by dt. Returns VL_DRIFT_FAST: some move above the health limit (or
  * NaN); VL_DRIFT_MOVED: some displacement since the last rebuild above half the
  * skin; VL_DRIFT_OVER: some move above the move bound (bound2 its square). */
-static int drift3(size_t n, double dt, double lim2, double half_skin2, double bound2,
-                  double *restrict x, double *restrict y, double *restrict z,
-                  const double *restrict vx, const double *restrict vy,
-                  const double *restrict vz, const double *restrict x0,
-                  const double *restrict y0, const double *restrict z0)
+static inline __attribute__((always_inline)) int
+drift3(size_t b, size_t e, double dt, double lim2, double half_skin2, double bound2, vec3 x,
+       cvec3 v, cvec3 x0)
 {
     /* flags kept as selects between doubles: that form vectorises (gcc 12
      * leaves an integer OR scalar) and, unlike a count, carries no chain of
      * in-order floating-point additions from one sphere to the next */
     double fast = 0.0, moved = 0.0, over = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        double dx = dt * vx[i], dy = dt * vy[i], dz = dt * vz[i];
+    for (size_t i = b; i < e; i++) {
+        double dx = dt * v.x[i], dy = dt * v.y[i], dz = dt * v.z[i];
         const double d2 = dx * dx + dy * dy + dz * dz;
         fast = d2 <= lim2 ? fast : 1.0; /* NaN counts too */
         over = d2 <= bound2 ? over : 1.0;
-        double nx = x[i] + dx, ny = y[i] + dy, nz = z[i] + dz;
-        x[i] = nx;
-        y[i] = ny;
-        z[i] = nz;
-        double ex = nx - x0[i], ey = ny - y0[i], ez = nz - z0[i];
+        double nx = x.x[i] + dx, ny = x.y[i] + dy, nz = x.z[i] + dz;
+        x.x[i] = nx;
+        x.y[i] = ny;
+        x.z[i] = nz;
+        double ex = nx - x0.x[i], ey = ny - x0.y[i], ez = nz - x0.z[i];
         moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
     }
     return (fast != 0.0 ? VL_DRIFT_FAST : 0) | (moved != 0.0 ? VL_DRIFT_MOVED : 0) |
@@ -161,60 +178,51 @@ static int drift3(size_t n, double dt, double lim2, double half_skin2, double bo
 /* Kick and drift of spheres that the last force pass left with gravity
  * alone (unmarked): f = (0, 0, fz) and no torque, so the kicks add +0 to
  * vx, vy and the spin, which leaves them as they are (no velocity or spin is
- * ever -0: see canonical_zero, world.c), and only vz moves. With predictions (px, not
- * NULL), p = v + (h/m) f is vx, vy and vz + (h/m) fz, and the predicted spin
+ * ever -0: see canonical_zero, world.c), and only vz moves. With predictions,
+ * p = v + (h/m) f is vx, vy and vz + (h/m) fz, and the predicted spin
  * is the spin already (VL_MARK_STALE). The same arithmetic as
  * kick6_open/kick3_open then drift3 for those spheres, so the same bits,
  * from about half the memory traffic: f, the torque, the spin and the
  * inverse inertia are not read, and vx, vy, the spin not written. This is
  * one such sphere's (for kick_drift_free and kick_drift_untested); it
- * returns the square of its move [m^2]. No restrict here: on an inlined
- * helper's parameters it stops gcc 12 vectorising the callers' loops (their
- * own restrict pointers say the arrays do not overlap). */
+ * returns the square of its move [m^2]. Plain pointers (ptr3): see plain. */
 static inline __attribute__((always_inline)) double
-free_kick_drift(size_t i, double dt, double *x, double *y, double *z, const double *vx,
-                const double *vy, double *vz, const double *dvz, double *px, double *py,
-                double *pz, const bool closing, const bool predict)
+free_kick_drift(size_t i, double dt, ptr3 x, ptr3 v, const double *dvz, ptr3 p,
+                const bool closing, const bool predict)
 {
-    double uz = vz[i];
+    double uz = v.z[i];
     if (closing) uz += dvz[i];
     uz += dvz[i];
-    vz[i] = uz;
-    if (predict) { px[i] = vx[i]; py[i] = vy[i]; pz[i] = uz + dvz[i]; }
-    const double dx = dt * vx[i], dy = dt * vy[i], dz = dt * uz;
-    x[i] += dx;
-    y[i] += dy;
-    z[i] += dz;
+    v.z[i] = uz;
+    if (predict) { p.x[i] = v.x[i]; p.y[i] = v.y[i]; p.z[i] = uz + dvz[i]; }
+    const double dx = dt * v.x[i], dy = dt * v.y[i], dz = dt * uz;
+    x.x[i] += dx;
+    x.y[i] += dy;
+    x.z[i] += dz;
     return dx * dx + dy * dy + dz * dz;
 }
 
-/* free_kick_drift over n spheres, with drift3's speed and displacement tests. */
+/* free_kick_drift over spheres [b, e), with drift3's speed and displacement tests. */
 static inline __attribute__((always_inline)) int
-kick_drift_free(size_t n, double dt, double lim2, double half_skin2, double *restrict x,
-                double *restrict y, double *restrict z, const double *restrict vx,
-                const double *restrict vy, double *restrict vz, const double *restrict dvz,
-                double *restrict px, double *restrict py, double *restrict pz,
-                const double *restrict x0, const double *restrict y0,
-                const double *restrict z0, const bool closing, const bool predict)
+kick_drift_free(size_t b, size_t e, const span s, const bool closing, const bool predict)
 {
     double fast = 0.0, moved = 0.0; /* as in drift3 */
-    for (size_t i = 0; i < n; i++) {
-        const double d2 = free_kick_drift(i, dt, x, y, z, vx, vy, vz, dvz, px, py, pz, closing,
-                                          predict);
-        fast = d2 <= lim2 ? fast : 1.0;
-        double ex = x[i] - x0[i], ey = y[i] - y0[i], ez = z[i] - z0[i];
-        moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
+    for (size_t i = b; i < e; i++) {
+        const double d2 = free_kick_drift(i, s.dt, plain(s.pos), plain(s.vel), s.free_dvz,
+                                          plain(s.pvel), closing, predict);
+        fast = d2 <= s.lim2 ? fast : 1.0;
+        double ex = s.pos.x[i] - s.pos0.x[i], ey = s.pos.y[i] - s.pos0.y[i], ez = s.pos.z[i] - s.pos0.z[i];
+        moved = ex * ex + ey * ey + ez * ez > s.half_skin2 ? 1.0 : moved;
     }
     return (fast != 0.0 ? VL_DRIFT_FAST : 0) | (moved != 0.0 ? VL_DRIFT_MOVED : 0);
 }
 
-/* The displacement test alone, for n spheres already drifted. */
-static int displaced(size_t n, double half_skin2, const double *x, const double *y,
-                     const double *z, const double *x0, const double *y0, const double *z0)
+/* The displacement test alone, for spheres [b, e) already drifted. */
+static int displaced(size_t b, size_t e, double half_skin2, cvec3 x, cvec3 x0)
 {
     double moved = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        double ex = x[i] - x0[i], ey = y[i] - y0[i], ez = z[i] - z0[i];
+    for (size_t i = b; i < e; i++) {
+        double ex = x.x[i] - x0.x[i], ey = x.y[i] - x0.y[i], ez = x.z[i] - x0.z[i];
         moved = ex * ex + ey * ey + ez * ez > half_skin2 ? 1.0 : moved;
     }
     return moved != 0.0 ? VL_DRIFT_MOVED : 0;
@@ -233,45 +241,27 @@ static inline bool block_free(const uint8_t *mark)
     return word == 0;
 }
 
-static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e);
-
-/* kick_drift_free over the unmarked spheres [i, j), the variant's flags made
- * constants. */
-static int free_run(vl_world *w, size_t i, size_t j, bool closing)
-{
-    vl_arrays *a = &w->a;
-    const bool pred = a->px != NULL;
-    const double lim2 = w->step_limit * w->step_limit, half_skin2 = 0.25 * w->skin * w->skin;
-#define FREE(closing, predict)                                                                 \
-    kick_drift_free(j - i, w->dt, lim2, half_skin2, a->x + i, a->y + i, a->z + i, a->vx + i,    \
-                    a->vy + i, a->vz + i, a->free_dvz + i, pred ? a->px + i : NULL,             \
-                    pred ? a->py + i : NULL, pred ? a->pz + i : NULL, a->x0 + i, a->y0 + i,     \
-                    a->z0 + i, closing, predict)
-    if (pred) return closing ? FREE(true, true) : FREE(false, true);
-    return closing ? FREE(true, false) : FREE(false, false);
-#undef FREE
-}
-
-/* kick_drift_free without the displacement test, block by block from x (a
- * block start), for at most nblk blocks: it stops before a block already
- * marked in `over`, or after one that moved more than the bound in this step
- * (*hit; drifted, and its test is the caller's). Returns the blocks drifted. */
+/* kick_drift_free without the displacement test, block by block from block
+ * b to at most block e: it stops before a block already marked in `over`, or
+ * after one that moved more than the bound in this step (*hit; drifted, and
+ * its test is the caller's). Returns the block it stopped before. */
 static inline __attribute__((always_inline)) size_t
-kick_drift_untested(size_t nblk, double dt, double lim2, double bound2, double *restrict x,
-                    double *restrict y, double *restrict z, const double *restrict vx,
-                    const double *restrict vy, double *restrict vz,
-                    const double *restrict dvz, double *restrict px, double *restrict py,
-                    double *restrict pz, const uint8_t *restrict over, int *flags, bool *hit,
-                    const bool closing, const bool predict)
+kick_drift_untested(size_t b, size_t e, const span s, const uint8_t *restrict over, int *flags,
+                    bool *hit, const bool closing, const bool predict)
 {
     double fast = 0.0, o = 0.0;
-    size_t b = 0;
-    while (b < nblk && !over[b]) {
+    while (b < e && !over[b]) {
+        /* unrolled at most 4 times: gcc 12 would otherwise unroll the 8
+         * iterations completely before vectorising (in the variant without
+         * predictions or closing kick), leaving them scalar; vectorised by
+         * 2, the 4 that remain are unrolled */
+#pragma GCC unroll 4
         for (size_t k = 0; k < FREE_BLOCK; k++) {
-            const double d2 = free_kick_drift(b * FREE_BLOCK + k, dt, x, y, z, vx, vy, vz, dvz,
-                                              px, py, pz, closing, predict);
-            fast = d2 <= lim2 ? fast : 1.0;
-            o = d2 <= bound2 ? o : 1.0;
+            const double d2 = free_kick_drift(b * FREE_BLOCK + k, s.dt, plain(s.pos),
+                                              plain(s.vel), s.free_dvz, plain(s.pvel), closing,
+                                              predict);
+            fast = d2 <= s.lim2 ? fast : 1.0;
+            o = d2 <= s.bound2 ? o : 1.0;
         }
         b++;
         if (o != 0.0) break;
@@ -281,6 +271,62 @@ kick_drift_untested(size_t nblk, double dt, double lim2, double bound2, double *
     return b;
 }
 
+/* Every sphere of [b, e), marked or not: the kicks by the forces
+ * (spin and velocity in one loop where there are no predictions), then
+ * drift3. */
+static inline __attribute__((always_inline)) int
+kick_drift_all(size_t b, size_t e, const span *s, bool spin, const bool closing,
+               const bool predict)
+{
+    if (spin && !predict) {
+        kick6_open(b, e, s->h, s->vel, s->force, s->inv_mass, s->spin, s->torque, s->species,
+                   s->inv_i, closing);
+    } else {
+        kick3_open(b, e, s->h, s->vel, s->force, s->inv_mass, s->species, s->inv_i, s->pvel,
+                   closing, predict);
+        if (spin)
+            kick3_open(b, e, s->h, s->spin, s->torque, NULL, s->species, s->inv_i, s->pspin,
+                       closing, predict);
+    }
+    return drift3(b, e, s->dt, s->lim2, s->half_skin2, s->bound2, s->pos, as_const(s->vel),
+                  s->pos0);
+}
+
+/* The variants, generated once from their flags (predictions kept; the
+ * previous step's closing half kick due), each with the flags constant. */
+typedef struct variant {
+    int (*free)(const span *s, size_t b, size_t e);
+    size_t (*untested)(const span *s, size_t b, size_t e, const uint8_t *over, int *flags,
+                       bool *hit);
+    int (*all)(const span *s, size_t b, size_t e, bool spin);
+} variant;
+
+#define VARIANT(name, PREDICT, CLOSING)                                                      \
+    static int free_##name(const span *s, size_t b, size_t e)                                \
+    {                                                                                        \
+        return kick_drift_free(b, e, *s, CLOSING, PREDICT);                                  \
+    }                                                                                        \
+    static size_t untested_##name(const span *s, size_t b, size_t e, const uint8_t *over,    \
+                                  int *flags, bool *hit)                                     \
+    {                                                                                        \
+        return kick_drift_untested(b, e, *s, over, flags, hit, CLOSING, PREDICT);            \
+    }                                                                                        \
+    static int all_##name(const span *s, size_t b, size_t e, bool spin)                      \
+    {                                                                                        \
+        return kick_drift_all(b, e, s, spin, CLOSING, PREDICT);                              \
+    }
+VARIANT(open, false, false)
+VARIANT(close_open, false, true)
+VARIANT(open_predict, true, false)
+VARIANT(close_open_predict, true, true)
+#undef VARIANT
+
+#define V(name) { free_##name, untested_##name, all_##name }
+/* [predictions][closing] */
+static const variant variants[2][2] = { { V(open), V(close_open) },
+                                        { V(open_predict), V(close_open_predict) } };
+#undef V
+
 /* Unmarked blocks [i, j) (from a multiple of FREE_BLOCK) in the first
  * bound_steps steps after a rebuild: a block none of whose moves since has
  * been above move_bound skips the displacement test, which cannot fire (see
@@ -288,36 +334,21 @@ kick_drift_untested(size_t nblk, double dt, double lim2, double bound2, double *
  * free sphere's traffic); a block moving more than that in this step takes
  * the test after all, and every step until the next rebuild. Same flags,
  * so the same rebuilds and bits, as the test everywhere. */
-static int free_run_bounded(vl_world *w, size_t i, size_t j, bool closing)
+static int free_run_bounded(vl_world *w, const span *s, const variant *var, size_t i, size_t j)
 {
-    vl_arrays *a = &w->a;
-    uint8_t *over = a->move_over;
-    const bool pred = a->px != NULL;
-    const double dt = w->dt, lim2 = w->step_limit * w->step_limit,
-                 half_skin2 = 0.25 * w->skin * w->skin, bound2 = w->move_bound * w->move_bound;
+    uint8_t *over = w->a.move_over;
     int flags = 0;
     while (i < j) {
         bool hit = false;
-#define UNTESTED(closing, predict)                                                            \
-    kick_drift_untested((j - i) / FREE_BLOCK, dt, lim2, bound2, a->x + i, a->y + i, a->z + i,  \
-                        a->vx + i, a->vy + i, a->vz + i, a->free_dvz + i,                      \
-                        pred ? a->px + i : NULL, pred ? a->py + i : NULL,                      \
-                        pred ? a->pz + i : NULL, over + i / FREE_BLOCK, &flags, &hit, closing, \
-                        predict)
-        size_t done;
-        if (pred) done = closing ? UNTESTED(true, true) : UNTESTED(false, true);
-        else done = closing ? UNTESTED(true, false) : UNTESTED(false, false);
-#undef UNTESTED
-        i += done * FREE_BLOCK;
+        i = var->untested(s, i / FREE_BLOCK, j / FREE_BLOCK, over, &flags, &hit) * FREE_BLOCK;
         if (hit) {
             const size_t k = i - FREE_BLOCK;
             over[k / FREE_BLOCK] = 1;
-            flags |= displaced(FREE_BLOCK, half_skin2, a->x + k, a->y + k, a->z + k, a->x0 + k,
-                               a->y0 + k, a->z0 + k);
+            flags |= displaced(k, i, s->half_skin2, as_const(s->pos), s->pos0);
         }
         size_t m = i;
         while (m < j && over[m / FREE_BLOCK]) m += FREE_BLOCK;
-        if (m > i) flags |= free_run(w, i, m, closing);
+        if (m > i) flags |= var->free(s, i, m);
         i = m;
     }
     return flags;
@@ -332,8 +363,10 @@ static int free_run_bounded(vl_world *w, size_t i, size_t j, bool closing)
 int vl__kick_drift(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
+    const variant *var = &variants[a->px != NULL][closing];
+    const span s = span_of(w);
     if (w->shortcuts_off) {
-        const int flags = kick_drift_full(w, spin, closing, b, e);
+        const int flags = var->all(&s, b, e, spin);
         vl__forces_reset(w, b, e);
         return flags & ~VL_DRIFT_OVER;
     }
@@ -344,14 +377,14 @@ int vl__kick_drift(vl_world *w, bool spin, bool closing, size_t b, size_t e)
         size_t j = i;
         while (j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])) j += FREE_BLOCK;
         if (j > i) {
-            flags |= bounded ? free_run_bounded(w, i, j, closing) : free_run(w, i, j, closing);
+            flags |= bounded ? free_run_bounded(w, &s, var, i, j) : var->free(&s, i, j);
             i = j;
         }
         /* then marked blocks up to the next free one (or the end) */
         while (j < e && !(j + FREE_BLOCK <= e && block_free(&a->contact_mark[j])))
             j = j + FREE_BLOCK < e ? j + FREE_BLOCK : e;
         if (j > i) {
-            const int f = kick_drift_full(w, spin, closing, i, j);
+            const int f = var->all(&s, i, j, spin);
             if (bounded && (f & VL_DRIFT_OVER))
                 for (size_t k = i; k < j; k += FREE_BLOCK) a->move_over[k / FREE_BLOCK] = 1;
             flags |= f & ~VL_DRIFT_OVER;
@@ -360,33 +393,4 @@ int vl__kick_drift(vl_world *w, bool spin, bool closing, size_t b, size_t e)
         }
     }
     return flags;
-}
-
-/* vl__kick_drift for every sphere of [b, e), marked or not. */
-static int kick_drift_full(vl_world *w, bool spin, bool closing, size_t b, size_t e)
-{
-    vl_arrays *a = &w->a;
-    const double h = 0.5 * w->dt;
-    const size_t m = e - b;
-    const bool pred = a->px != NULL;
-    if (spin && !pred) {
-#define KICK6(closing)                                                                       \
-    kick6_open(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,         \
-               a->inv_mass + b, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b,         \
-               a->tz + b, a->species + b, inertia_table(w), closing)
-        if (closing) KICK6(true);
-        else KICK6(false);
-#undef KICK6
-    } else {
-        kick3_any(m, h, a->vx + b, a->vy + b, a->vz + b, a->fx + b, a->fy + b, a->fz + b,
-                  a->inv_mass + b, a->species + b, inertia_table(w), pred ? a->px + b : NULL,
-                  pred ? a->py + b : NULL, pred ? a->pz + b : NULL, closing);
-        if (spin)
-            kick3_any(m, h, a->wx + b, a->wy + b, a->wz + b, a->tx + b, a->ty + b, a->tz + b,
-                      NULL, a->species + b, inertia_table(w), pred ? a->pwx + b : NULL,
-                      pred ? a->pwy + b : NULL, pred ? a->pwz + b : NULL, closing);
-    }
-    return drift3(m, w->dt, w->step_limit * w->step_limit, 0.25 * w->skin * w->skin,
-                  w->move_bound * w->move_bound, a->x + b, a->y + b, a->z + b, a->vx + b,
-                  a->vy + b, a->vz + b, a->x0 + b, a->y0 + b, a->z0 + b);
 }
