@@ -82,6 +82,21 @@ $(BUILD)/tests/%: tests/%.c $(LIB)
 	@$(if $(Q),echo "  TEST    $@")
 	$(Q)$(CC) $(VL_CFLAGS) -Itests $< $(LIB) -o $@ $(LDFLAGS) $(CMOCKA_LIBS) $(VL_LIBS) -ldl
 
+# The usage example of core/vlayer.h's opening comment, cut out of it (the
+# lines from "Use" to the comment's end, without their " *     "), so the
+# header's example and the test that compiles and runs it cannot drift apart.
+$(BUILD)/tests/vlayer_example.inc: core/vlayer.h
+	@mkdir -p $(dir $@)
+	$(Q)sed -n '/^ \* Use (/,/^ \*\/$$/s/^ \*     //p' $< >$@ && grep -q vl_world_init $@ || \
+	  { rm -f $@; echo "$<: no usage example found" >&2; exit 1; }
+# ... and the version and layout its recording example shows.
+$(BUILD)/tests/vlayer_example.h: core/vlayer.h
+	@mkdir -p $(dir $@)
+	$(Q)sed -n -e 's/^ \*     layout \([0-9]*\) .*/#define EXAMPLE_LAYOUT \1u/p' \
+	  -e 's/^ \*     version \([^ ]*\) .*/#define EXAMPLE_VERSION "\1"/p' $< >$@
+$(BUILD)/tests/test_header: $(BUILD)/tests/vlayer_example.inc $(BUILD)/tests/vlayer_example.h
+$(BUILD)/tests/test_header: VL_CFLAGS += -I$(BUILD)/tests
+
 $(BUILD)/bench/%: tests/bench/%.c $(LIB)
 	@mkdir -p $(dir $@)
 	$(Q)$(CC) $(VL_CFLAGS) $< $(LIB) -o $@ $(LDFLAGS) $(VL_LIBS)

@@ -5,15 +5,32 @@
  * granular layer").  SI units everywhere (m, kg, s, N, J); k_B = 1, so
  * temperatures are energies in J.
  *
- * Use:
- *     vl_scene s = vl_scene_default();          // then change fields
+ * Use (the body of a function returning int; tests/test_header.c compiles
+ * and runs these very lines, cut from this comment by the Makefile):
+ *     vl_scene s = vl_scene_default();             // then change fields
+ *     s.seed = 42;
  *     char msg[VL_MSG_LEN];
- *     if (vl_scene_check(&s, msg, sizeof msg) != VL_OK) ...;
+ *     if (vl_scene_check(&s, msg, sizeof msg) != VL_OK) {
+ *         fprintf(stderr, "%s\n", msg);
+ *         return 1;
+ *     }
  *     size_t bytes = vl_world_size(&s);
- *     void *mem = aligned_alloc(64, bytes);      // caller owns the memory
- *     vl_world *w = vl_world_init(mem, bytes, &s, &st);
- *     vl_world_step(w, 1000);                   // fixed dt, no allocation
- *     ... pull results: vl_world_particles(), vl_world_hash(), vl_obs_*() ...
+ *     size_t whole = (bytes + VL_WORLD_ALIGN - 1) / VL_WORLD_ALIGN * VL_WORLD_ALIGN;
+ *     void *mem = aligned_alloc(VL_WORLD_ALIGN, whole); // the caller owns the memory
+ *     vl_status st;
+ *     vl_world *w = mem ? vl_world_init(mem, bytes, &s, &st) : NULL;
+ *     if (!w) {
+ *         fprintf(stderr, "%s\n", mem ? st.message : "out of memory");
+ *         free(mem);
+ *         return 1;
+ *     }
+ *     vl_code c = vl_world_step(w, 100);           // fixed dt, no allocation
+ *     vl_particles p = vl_world_particles(w);      // then pull the results
+ *     printf("t = %g s, %zu spheres, state hash %016llx: %s\n", vl_world_time(w), p.n,
+ *            (unsigned long long)vl_world_hash(w), vl_code_name(c));
+ *     vl_world_destroy(w);
+ *     free(mem);
+ *     return c == VL_OK ? 0 : 1;
  *
  * The core does no I/O, knows no terminals or files, and never allocates
  * after vl_world_init().
@@ -36,6 +53,9 @@ extern "C" {
 /* The compiler flags that decide the core's arithmetic, as the core was
  * built (same binary, scene and seed give the same bits; other flags may not). */
 const char *vl_build_flags(void);
+/* VL_VERSION as the library was built (a front may have been compiled
+ * against another vlayer.h). */
+const char *vl_version(void);
 
 #define VL_MAX_SPECIES 4   /* presets use two: 0 = large, 1 = small */
 #define VL_MSG_LEN 256
@@ -265,7 +285,7 @@ void vl_world_plates(const vl_world *w, double *z_bottom_m, double *vz_bottom_m_
 
 /* Read-only views of the particle arrays (current storage order). Positions
  * are in the lab frame; x, y may lie outside [0, l) between neighbour-list
- * rebuilds (wrap them with vl_world_wrap_x). */
+ * rebuilds (x - floor(x / lx) lx wraps them; x + image_x lx unwraps them). */
 typedef struct vl_particles {
     size_t n;
     const double *x, *y, *z;       /* [m] */
@@ -399,8 +419,8 @@ double vl_obs_overlap_volume(double r_m, double r_large_m, double r_small_m);
 
 /* ---- Diffusion and drag. Unwrapped (x, y) of the large spheres, lags up to
  * msd_points samples (tau = lag sample_every dt), spaced logarithmically
- * (multiple-tau): 1..31 samples with origins at every sample, then, level by
- * level, 8..31 times 4^l samples with origins every 4^l samples; 32 stored
+ * (multiple-tau): 1..15 samples with origins at every sample, then, level by
+ * level, 4..15 times 4^l samples with origins every 4^l samples; 16 stored
  * positions per level and sphere instead of one per lag.
  * msd is per component, ((dx^2) + (dy^2))/2 averaged over spheres and
  * origins, so msd = 2 D tau in the diffusive regime; the tagged spheres'
@@ -486,9 +506,9 @@ size_t vl_obs_get_series(const vl_world *w, vl_obs_col col, double *out, size_t 
  * parameter change keyed by step, and the state hash every K steps. It is
  * text, one item per line ('#' lines are comments):
  *
- *     vlayer-recording 1
- *     version 0.1.0
- *     layout 1
+ *     vlayer-recording 1               VL_RECORD_FORMAT
+ *     version 0.1.0                    VL_VERSION
+ *     layout 8                         VL_LAYOUT_VERSION
  *     seed 42
  *     scene_hash 0123456789abcdef      vl_scene_hash of the scene below
  *     hash_every 1000                  K (0: hashes only where written)

@@ -167,6 +167,7 @@ static const char *param_names[VL_PARAM_COUNT] = { "gamma", "frequency", "fricti
 #define VL_BUILD_FLAGS "unknown (built without the Makefile)"
 #endif
 const char *vl_build_flags(void) { return VL_BUILD_FLAGS; }
+const char *vl_version(void) { return VL_VERSION; }
 
 const char *vl_param_name(vl_param p) { return p < VL_PARAM_COUNT ? param_names[p] : "?"; }
 

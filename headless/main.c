@@ -537,7 +537,7 @@ static void log_header(const run *r)
     const vl_scene *s = &r->scene;
     double dt = vl_scene_dt(s);
     int64_t nl = vl_scene_count(s, 0), ns = s->n_species > 1 ? vl_scene_count(s, 1) : 0;
-    printf("vlayer-headless %s (layout %u, %s)\n", VL_VERSION, VL_LAYOUT_VERSION, hl_build_info());
+    printf("vlayer-headless %s (layout %u, %s)\n", vl_version(), VL_LAYOUT_VERSION, hl_build_info());
     printf("preset %s%s", r->preset_path, r->a.n_sets ? " with" : "");
     for (int i = 0; i < r->a.n_sets; i++) printf(" --set %s", r->a.sets[i]);
     printf("\nseed %" PRIu64 "\n", s->seed);
@@ -725,7 +725,7 @@ static int replay_text(run *r, char *text)
     if (r->a.threads) r->scene.threads = r->a.threads;
     int rc = alloc_world(r);
     if (rc) return rc;
-    printf("vlayer-headless %s (layout %u, %s)\n", VL_VERSION, VL_LAYOUT_VERSION, hl_build_info());
+    printf("vlayer-headless %s (layout %u, %s)\n", vl_version(), VL_LAYOUT_VERSION, hl_build_info());
     printf("replay %s\nseed %" PRIu64 "\ndt %.17g s\n", r->a.replay, r->scene.seed, vl_world_dt(r->w));
     uint64_t checked = 0;
     double t0 = now_s();

@@ -250,7 +250,7 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     measured m;
     measure(w, &m);
     vl_counters c = vl_world_counters(w);
-    fputs("{\n  \"format\": \"vlayer-manifest 1\",\n  \"version\": \"" VL_VERSION "\",\n", f);
+    fprintf(f, "{\n  \"format\": \"vlayer-manifest 1\",\n  \"version\": \"%s\",\n", vl_version());
     fprintf(f, "  \"layout\": %u,\n  \"compiler\": ", VL_LAYOUT_VERSION);
     json_str(f, hl_build_info());
     fputs(",\n  \"flags\": ", f);
