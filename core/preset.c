@@ -12,8 +12,7 @@
  * volume_fraction, contact_time | stiffness, dt | steps_per_contact,
  * duration | cycles) in one text. Across texts (a preset, then --set) the
  * later assignment wins and switches the pair to its member. */
-#include "vlayer.h"
-#include "internal.h"
+#include "keys.h"
 
 #include <ini.h>
 
@@ -26,101 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-
-/* ------------------------------------------------------------ key table */
-
-typedef enum key_kind { KK_REAL, KK_INT, KK_U64, KK_BOOL, KK_ENUM } key_kind;
-
-/* Physical dimension of a key, for the unit suffixes it accepts. */
-typedef enum key_unit {
-    KU_NONE, KU_LENGTH, KU_TIME, KU_FREQ, KU_DENSITY, KU_STIFF, KU_FORCE, KU_ACCEL, KU_SPEED
-} key_unit;
-
-/* Either/or pairs: the key sets its member active (see apply_side_effects). */
-typedef enum key_pair {
-    KP_NONE, KP_COUNT_L, KP_COUNT_S, KP_STIFFNESS, KP_DT, KP_LENGTH
-} key_pair;
-
-typedef struct key_def {
-    const char *section, *name;
-    key_kind kind;
-    key_unit unit;
-    double lo, hi;      /* allowed range, SI */
-    int lo_open;        /* 1: lo itself is not allowed */
-    size_t offset;      /* field in vl_scene */
-    key_pair pair;
-    const char *const *enums; /* KK_ENUM: names, NULL-terminated, index = value */
-    const char *help;
-} key_def;
-
-static const char *const tangential_names[] = { "coulomb", "history", NULL };
-static const char *const integrator_names[] = { "verlet", "verlet-predict", "verlet-edge",
-                                                 "verlet-predict-edge", NULL };
-static const char *const gr_names[] = { "none", "LL", "LL+Ls", "all", NULL };
-
-#define OFF(field) offsetof(vl_scene, field)
-#define BIG_M 1e3                       /* no lab scene is a kilometre wide [m] */
-#define MAXP ((double)VL_MAX_PARTICLES) /* most spheres a scene may hold */
-
-static const key_def keys[] = {
-    { "box", "lx", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(lx_m), KP_NONE, NULL, "box side along x (periodic)" },
-    { "box", "ly", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(ly_m), KP_NONE, NULL, "box side along y (periodic)" },
-    { "box", "gap", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(gap_m), KP_NONE, NULL, "plate separation h" },
-    { "drive", "frequency", KK_REAL, KU_FREQ, 0, 1e6, 0, OFF(frequency_Hz), KP_NONE, NULL, "drive frequency nu" },
-    { "drive", "gamma", KK_REAL, KU_NONE, 0, 1e3, 0, OFF(gamma), KP_NONE, NULL, "peak plate acceleration / g" },
-    { "drive", "gravity", KK_REAL, KU_ACCEL, 0, 1e4, 0, OFF(gravity_m_s2), KP_NONE, NULL, "g, along -z" },
-    { "large", "radius", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(species[0].radius_m), KP_NONE, NULL, "large sphere radius r_L" },
-    { "large", "density", KK_REAL, KU_DENSITY, 0, 1e6, 1, OFF(species[0].density_kg_m3), KP_NONE, NULL, "material density" },
-    { "large", "volume_fraction", KK_REAL, KU_NONE, 0, 0.74, 0, OFF(species[0].volume_fraction), KP_COUNT_L, NULL, "rho_L = N V / (lx ly gap) (or count)" },
-    { "large", "count", KK_INT, KU_NONE, 0, MAXP, 0, OFF(species[0].count), KP_COUNT_L, NULL, "number of large spheres (or volume_fraction)" },
-    { "small", "radius", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(species[1].radius_m), KP_NONE, NULL, "small sphere radius r_s" },
-    { "small", "density", KK_REAL, KU_DENSITY, 0, 1e6, 1, OFF(species[1].density_kg_m3), KP_NONE, NULL, "material density" },
-    { "small", "volume_fraction", KK_REAL, KU_NONE, 0, 0.74, 0, OFF(species[1].volume_fraction), KP_COUNT_S, NULL, "rho_s (or count)" },
-    { "small", "count", KK_INT, KU_NONE, 0, MAXP, 0, OFF(species[1].count), KP_COUNT_S, NULL, "number of small spheres (or volume_fraction)" },
-    { "contact", "restitution", KK_REAL, KU_NONE, 0, 1, 1, OFF(restitution), KP_NONE, NULL, "e, sphere-sphere" },
-    { "contact", "restitution_wall", KK_REAL, KU_NONE, 0, 1, 1, OFF(restitution_wall), KP_NONE, NULL, "e, sphere-plate" },
-    { "contact", "contact_time", KK_REAL, KU_TIME, 0, 1, 1, OFF(contact_time_s), KP_STIFFNESS, NULL, "t_c of every pair type (or stiffness)" },
-    { "contact", "stiffness", KK_REAL, KU_STIFF, 0, 1e15, 1, OFF(stiffness_N_m), KP_STIFFNESS, NULL, "one k_n for every pair type (or contact_time)" },
-    { "contact", "friction", KK_REAL, KU_NONE, 0, 10, 0, OFF(friction), KP_NONE, NULL, "Coulomb mu, sphere-sphere" },
-    { "contact", "friction_wall", KK_REAL, KU_NONE, 0, 10, 0, OFF(friction_wall), KP_NONE, NULL, "Coulomb mu, sphere-plate" },
-    { "contact", "tangential", KK_ENUM, KU_NONE, 0, 0, 0, OFF(tangential), KP_NONE, tangential_names, "coulomb | history" },
-    { "contact", "tangential_stiffness", KK_REAL, KU_NONE, 0, 10, 0, OFF(tangential_stiffness), KP_NONE, NULL, "k_t / k_n (history only)" },
-    { "contact", "tangential_damping", KK_REAL, KU_NONE, 0, 100, 0, OFF(tangential_damping), KP_NONE, NULL, "gamma_t / gamma_n" },
-    { "run", "seed", KK_U64, KU_NONE, 0, 0, 0, OFF(seed), KP_NONE, NULL, "placement seed (same seed, same bits)" },
-    { "run", "steps_per_contact", KK_REAL, KU_NONE, 1, 1e6, 0, OFF(steps_per_contact), KP_DT, NULL, "dt = t_c / this (or dt)" },
-    { "run", "dt", KK_REAL, KU_TIME, 0, 1, 1, OFF(dt_s), KP_DT, NULL, "time step (or steps_per_contact)" },
-    { "run", "duration", KK_REAL, KU_TIME, 0, 1e9, 1, OFF(duration_s), KP_LENGTH, NULL, "run length (or cycles)" },
-    { "run", "cycles", KK_REAL, KU_NONE, 0, 1e12, 1, OFF(cycles), KP_LENGTH, NULL, "run length in drive periods (or duration)" },
-    { "run", "warmup", KK_REAL, KU_TIME, 0, 1e9, 0, OFF(warmup_s), KP_NONE, NULL, "observables start after this" },
-    { "run", "integrator", KK_ENUM, KU_NONE, 0, 0, 0, OFF(integrator), KP_NONE, integrator_names, "verlet | verlet-predict | verlet-edge | verlet-predict-edge" },
-    { "run", "initial_speed", KK_REAL, KU_SPEED, 0, 1e3, 0, OFF(initial_speed_m_s), KP_NONE, NULL, "rms of random initial velocities" },
-    { "run", "threads", KK_INT, KU_NONE, 1, VL_MAX_THREADS, 0, OFF(threads), KP_NONE, NULL, "worker threads (same bits at any count)" },
-    { "numerics", "skin", KK_REAL, KU_LENGTH, 0, BIG_M, 0, OFF(skin_m), KP_NONE, NULL, "neighbour-list skin; 0: automatic" },
-    { "numerics", "max_overlap_fraction", KK_REAL, KU_NONE, 0, 1, 1, OFF(max_overlap_fraction), KP_NONE, NULL, "health: overlap / smaller radius limit" },
-    { "numerics", "pair_capacity", KK_INT, KU_NONE, 0, 2147483647.0, 0, OFF(pair_capacity), KP_NONE, NULL, "neighbour-pair table size; 0: automatic" },
-    { "measure", "gr", KK_ENUM, KU_NONE, 0, 0, 0, OFF(measure.gr), KP_NONE, gr_names, "none | LL | LL+Ls | all" },
-    { "measure", "gr_bin", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(measure.gr_bin_m), KP_NONE, NULL, "G(r) bin width" },
-    { "measure", "gr_rmax", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(measure.gr_rmax_m), KP_NONE, NULL, "G(r) range" },
-    { "measure", "temperatures", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.temperatures), KP_NONE, NULL, "granular temperatures (yes/no)" },
-    { "measure", "vdist", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.vdist), KP_NONE, NULL, "velocity distributions (yes/no)" },
-    { "measure", "vdist_bins", KK_INT, KU_NONE, 2, VL_MAX_GR_BINS, 0, OFF(measure.vdist_bins), KP_NONE, NULL, "velocity histogram bins" },
-    { "measure", "vdist_range", KK_REAL, KU_NONE, 0, 100, 1, OFF(measure.vdist_range), KP_NONE, NULL, "histogram half-width in units of v0" },
-    { "measure", "pressure", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.pressure), KP_NONE, NULL, "virial pressure (yes/no)" },
-    { "measure", "depletion_fit", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.depletion_fit), KP_NONE, NULL, "fit ln G_LL = (P/T) V_ov (yes/no)" },
-    { "measure", "msd", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.msd), KP_NONE, NULL, "mean-squared displacement (yes/no)" },
-    { "measure", "msd_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.msd_points), KP_NONE, NULL, "longest MSD / drag lag, in samples (lags log-spaced)" },
-    { "measure", "segregation", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.segregation), KP_NONE, NULL, "cluster order parameter (yes/no)" },
-    { "measure", "energy", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.energy), KP_NONE, NULL, "energy balance (yes/no)" },
-    { "measure", "sample_every", KK_INT, KU_NONE, 1, 1e15, 0, OFF(measure.sample_every), KP_NONE, NULL, "steps between samples" },
-    { "measure", "drag_force", KK_REAL, KU_FORCE, -1e6, 1e6, 0, OFF(measure.drag_force_N), KP_NONE, NULL, "force along +x on tagged large spheres" },
-    { "measure", "block_samples", KK_INT, KU_NONE, 1, 1e6, 0, OFF(measure.block_samples), KP_NONE, NULL, "samples per block for the error bars" },
-    { "measure", "series_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.series_points), KP_NONE, NULL, "capacity of the time series" },
-    { "measure", "fit_after", KK_REAL, KU_TIME, 0, 1e9, 0, OFF(measure.fit_after_s), KP_NONE, NULL, "D and v_term fitted over lags >= this; 0: later half" },
-    { "measure", "drag_count", KK_INT, KU_NONE, 0, MAXP, 0, OFF(measure.drag_count), KP_NONE, NULL, "number of tagged large spheres" },
-};
-#define N_KEYS (sizeof keys / sizeof keys[0])
-
-static const char *unit_name[] = { "", "m", "s", "Hz", "kg/m^3", "N/m", "N", "m/s^2", "m/s" };
 
 /* Accepted suffixes: the value is multiplied by `factor` to give SI. */
 typedef struct unit_suffix {
@@ -152,41 +56,19 @@ typedef struct parse_ctx {
     int err_line;       /* first error line, 0 if none */
     char *msg;
     size_t msg_len;
-    int given_line[N_KEYS]; /* line of each key's assignment in this text, 0 if not given */
+    int given_line[VL_KEY_COUNT]; /* line of each key's assignment in this text, 0 if not given */
 } parse_ctx;
 
 
 static const key_def *find_key(const char *section, const char *name, int *section_known)
 {
     *section_known = 0;
-    for (size_t i = 0; i < N_KEYS; i++) {
-        if (strcasecmp(keys[i].section, section) != 0) continue;
+    for (size_t i = 0; i < VL_KEY_COUNT; i++) {
+        if (strcasecmp(vl__keys[i].section, section) != 0) continue;
         *section_known = 1;
-        if (strcasecmp(keys[i].name, name) == 0) return &keys[i];
+        if (strcasecmp(vl__keys[i].name, name) == 0) return &vl__keys[i];
     }
     return NULL;
-}
-
-/* The allowed range or choice of a key, for messages. */
-static void describe_range(const key_def *k, char *buf, size_t len)
-{
-    switch (k->kind) {
-    case KK_BOOL: snprintf(buf, len, "allowed yes or no"); return;
-    case KK_U64: snprintf(buf, len, "allowed an integer in [0, 18446744073709551615]"); return;
-    case KK_ENUM: {
-        size_t off = (size_t)snprintf(buf, len, "allowed");
-        for (int i = 0; k->enums[i] && off < len; i++)
-            off += (size_t)snprintf(buf + off, len - off, "%s %s", i ? " |" : "", k->enums[i]);
-        return;
-    }
-    case KK_INT:
-        snprintf(buf, len, "allowed an integer in [%.15g, %.15g]", k->lo, k->hi);
-        return;
-    case KK_REAL:
-        snprintf(buf, len, "allowed %s%.15g, %.15g]%s%s", k->lo_open ? "(" : "[", k->lo, k->hi,
-                 k->unit != KU_NONE ? " " : "", unit_name[k->unit]);
-        return;
-    }
 }
 
 /* Parses a real with an optional unit suffix of the key's dimension.
@@ -215,19 +97,11 @@ static const char *parse_real(const key_def *k, const char *v, double *out)
     return NULL;
 }
 
-/* The integer fields of type int (the others are int64_t). */
-static int is_int32(const key_def *k)
-{
-    return k->offset == OFF(threads) || k->offset == OFF(measure.vdist_bins) ||
-           k->offset == OFF(measure.msd_points) || k->offset == OFF(measure.block_samples) ||
-           k->offset == OFF(measure.series_points);
-}
-
 /* Sets one key from its text value; on failure writes "why (allowed ...)". */
 static int assign(vl_scene *s, const key_def *k, const char *value, char *why, size_t why_len)
 {
     char range[160];
-    describe_range(k, range, sizeof range);
+    vl__key_describe(k, range, sizeof range);
     unsigned char *field = (unsigned char *)s + k->offset;
     if (!*value) {
         vl__set_msg(why, why_len, "empty value (%s)", range);
@@ -241,14 +115,15 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
             vl__set_msg(why, why_len, "%s (%s)", err, range);
             return 0;
         }
-        if ((k->lo_open ? x <= k->lo : x < k->lo) || x > k->hi) {
+        if (!vl__key_in_range(k, x)) {
             vl__set_msg(why, why_len, "out of range (%s)", range);
             return 0;
         }
         memcpy(field, &x, sizeof x);
         break;
     }
-    case KK_INT: {
+    case KK_INT:
+    case KK_I64: {
         char *end;
         errno = 0;
         long long x = strtoll(value, &end, 10);
@@ -257,12 +132,11 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
             vl__set_msg(why, why_len, "not an integer (%s)", range);
             return 0;
         }
-        if ((double)x < k->lo || (double)x > k->hi) {
+        if (!vl__key_in_range(k, (double)x)) {
             vl__set_msg(why, why_len, "out of range (%s)", range);
             return 0;
         }
-        /* the int fields are int or int64_t: by offset */
-        if (is_int32(k)) {
+        if (k->kind == KK_INT) {
             int y = (int)x;
             memcpy(field, &y, sizeof y);
         } else {
@@ -317,11 +191,7 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
         break;
     }
     }
-    /* switch the either/or pair to this member */
-    if (!strcmp(k->name, "volume_fraction")) s->species[k->pair == KP_COUNT_L ? 0 : 1].count = -1;
-    if (!strcmp(k->name, "contact_time")) s->stiffness_N_m = 0.0;
-    if (!strcmp(k->name, "steps_per_contact")) s->dt_s = 0.0;
-    if (!strcmp(k->name, "cycles")) s->duration_s = 0.0;
+    vl__key_select(s, k); /* the either/or pair switched to this member */
     return 1;
 }
 
@@ -364,18 +234,18 @@ static int handler(void *user, const char *section, const char *name, const char
                 c->name, c->line, section, name, v);
         return 0;
     }
-    size_t idx = (size_t)(k - keys);
+    size_t idx = (size_t)(k - vl__keys);
     if (c->given_line[idx]) {
         vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: given twice (first at line %d)",
                 c->name, c->line, k->section, k->name, v, c->given_line[idx]);
         return 0;
     }
     if (k->pair != KP_NONE)
-        for (size_t j = 0; j < N_KEYS; j++)
-            if (j != idx && keys[j].pair == k->pair && c->given_line[j]) {
+        for (size_t j = 0; j < VL_KEY_COUNT; j++)
+            if (j != idx && vl__keys[j].pair == k->pair && c->given_line[j]) {
                 vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: conflicts with %s at line %d "
                         "(give one of %s | %s)", c->name, c->line, k->section, k->name, v,
-                        keys[j].name, c->given_line[j], keys[j].name, k->name);
+                        vl__keys[j].name, c->given_line[j], vl__keys[j].name, k->name);
                 return 0;
             }
     char why[VL_MSG_LEN];
@@ -515,26 +385,6 @@ static void out(out_buf *o, const char *fmt, ...)
     if (n > 0) o->used += (size_t)n;
 }
 
-/* Whether a key is the inactive member of its either/or pair. */
-static int inactive(const vl_scene *s, const key_def *k)
-{
-    switch (k->pair) {
-    case KP_COUNT_L:
-    case KP_COUNT_S: {
-        int sp = k->pair == KP_COUNT_L ? 0 : 1;
-        int use_count = s->species[sp].count >= 0;
-        return !strcmp(k->name, "count") ? !use_count : use_count;
-    }
-    case KP_STIFFNESS:
-        return !strcmp(k->name, "stiffness") ? !(s->stiffness_N_m > 0.0) : s->stiffness_N_m > 0.0;
-    case KP_DT: return !strcmp(k->name, "dt") ? !(s->dt_s > 0.0) : s->dt_s > 0.0;
-    case KP_LENGTH:
-        return !strcmp(k->name, "duration") ? !(s->duration_s > 0.0) : s->duration_s > 0.0;
-    case KP_NONE: return 0;
-    }
-    return 0;
-}
-
 /* The shortest %g form that reads back to the same bits (15..17 digits). */
 static void shortest(double x, char *buf, size_t len)
 {
@@ -549,10 +399,10 @@ size_t vl_preset_write(const vl_scene *s, char *buf, size_t len)
     out_buf o = { buf, len, 0 };
     if (buf && len) buf[0] = '\0';
     const char *section = "";
-    for (size_t i = 0; i < N_KEYS; i++) {
-        const key_def *k = &keys[i];
+    for (size_t i = 0; i < VL_KEY_COUNT; i++) {
+        const key_def *k = &vl__keys[i];
         if (s->n_species < 2 && !strcmp(k->section, "small")) continue;
-        if (inactive(s, k)) continue;
+        if (!vl__key_active(s, k, 0)) continue; /* the other member of its pair is used */
         if (strcmp(section, k->section)) {
             out(&o, "%s[%s]\n", i ? "\n" : "", k->section);
             section = k->section;
@@ -567,17 +417,18 @@ size_t vl_preset_write(const vl_scene *s, char *buf, size_t len)
             out(&o, "%s = %s\n", k->name, num);
             break;
         }
-        case KK_INT:
-            if (is_int32(k)) {
-                int y;
-                memcpy(&y, field, sizeof y);
-                out(&o, "%s = %d\n", k->name, y);
-            } else {
-                int64_t y;
-                memcpy(&y, field, sizeof y);
-                out(&o, "%s = %lld\n", k->name, (long long)y);
-            }
+        case KK_INT: {
+            int y;
+            memcpy(&y, field, sizeof y);
+            out(&o, "%s = %d\n", k->name, y);
             break;
+        }
+        case KK_I64: {
+            int64_t y;
+            memcpy(&y, field, sizeof y);
+            out(&o, "%s = %lld\n", k->name, (long long)y);
+            break;
+        }
         case KK_U64: {
             uint64_t y;
             memcpy(&y, field, sizeof y);
@@ -606,15 +457,15 @@ size_t vl_preset_write(const vl_scene *s, char *buf, size_t len)
 const char *vl_preset_keys(void)
 {
     /* built once into a static buffer; the table is constant, so is the text */
-    static char text[N_KEYS * 128];
+    static char text[VL_KEY_COUNT * 128];
     static int built;
     if (!built) {
         out_buf o = { text, sizeof text, 0 };
-        for (size_t i = 0; i < N_KEYS; i++) {
-            const key_def *k = &keys[i];
+        for (size_t i = 0; i < VL_KEY_COUNT; i++) {
+            const key_def *k = &vl__keys[i];
             char full[64];
             snprintf(full, sizeof full, "%s.%s", k->section, k->name);
-            const char *unit = k->kind == KK_REAL && k->unit != KU_NONE ? unit_name[k->unit]
+            const char *unit = k->kind == KK_REAL && k->unit != KU_NONE ? vl__key_unit(k)
                              : k->kind == KK_BOOL ? "yes/no"
                              : k->kind == KK_ENUM ? "choice"
                              : k->kind == KK_REAL ? "1" : "count";

@@ -1,6 +1,6 @@
-/* scene.c -- scene defaults, validation and the contact laws derived from it. */
-#include "vlayer.h"
-#include "internal.h"
+/* scene.c -- scene defaults, validation (the ranges of the key table in
+ * keys.c, then the rules between fields) and the contact laws derived from it. */
+#include "keys.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -20,6 +20,7 @@
 #define DEFAULT_STEPS_PER_CONTACT 50.0
 #define DEFAULT_FRICTION 0.2
 #define DEFAULT_BOX_M 0.080
+#define VL_MAX_SKIN_OVER_RMAX 4.0 /* a larger skin only lists pairs that never touch */
 
 vl_scene vl_scene_default(void)
 {
@@ -97,15 +98,6 @@ void vl__set_msg(char *msg, size_t len, const char *fmt, ...)
 /* A scene check's failure: the message, and VL_ERR_INPUT. */
 #define fail(msg, len, ...) (vl__set_msg((msg), (len), __VA_ARGS__), VL_ERR_INPUT)
 
-/* A field must be finite and in [lo, hi] (open where flagged). */
-#define RANGE(field, value, lo, hi, lo_open, unit)                                          \
-    do {                                                                                    \
-        double v_ = (value);                                                                \
-        if (!isfinite(v_) || (lo_open ? v_ <= (lo) : v_ < (lo)) || v_ > (hi))               \
-            return fail(msg, len, "%s = %g %s is out of range: allowed %s%g, %g]", field,   \
-                        v_, unit, lo_open ? "(" : "[", (double)(lo), (double)(hi));         \
-    } while (0)
-
 double vl_sphere_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
 
 int64_t vl_scene_count(const vl_scene *s, int k)
@@ -173,45 +165,58 @@ double vl_scene_skin(const vl_scene *s)
     return VL_AUTO_SKIN_OVER_RMIN * rmin;
 }
 
+/* Every key of the table (keys.c) in use must be in its range; the species
+ * keys for every species of the scene, species 2 and 3 (C scenes only)
+ * through the [large] rows. */
+static vl_code check_table(const vl_scene *s, char *msg, size_t len)
+{
+    static const char *extra[VL_MAX_SPECIES] = { "large", "small", "species2", "species3" };
+    for (size_t i = 0; i < VL_KEY_COUNT; i++) {
+        const key_def *k = &vl__keys[i];
+        const int sp = vl__key_species(k);
+        if (sp >= s->n_species) continue;
+        /* the [large] rows also stand for species 2 and 3 */
+        const int last = sp == 0 ? s->n_species - 1 : 0;
+        for (int shift = 0; shift <= last; shift++) {
+            if (sp == 0 && shift == 1) continue; /* species 1 has rows of its own */
+            if (!vl__key_active(s, k, shift)) continue;
+            const double v = vl__key_get(s, k, shift);
+            if (vl__key_in_range(k, v)) continue;
+            char field[48], range[160];
+            snprintf(field, sizeof field, "%s.%s", sp >= 0 ? extra[sp + shift] : k->section,
+                     k->name);
+            vl__key_describe(k, range, sizeof range);
+            const char *unit = vl__key_unit(k);
+            if (k->kind == KK_REAL)
+                return fail(msg, len, "%s = %g%s%s is out of range: %s", field, v, *unit ? " " : "",
+                            unit, range);
+            return fail(msg, len, "%s = %.15g is out of range: %s", field, v, range);
+        }
+    }
+    return VL_OK;
+}
+
+/* The table's ranges, then the rules between fields. */
 vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
 {
     if (msg && len) msg[0] = '\0';
-    const double big = 1e3; /* no lab scene is a kilometre wide */
-    RANGE("box.lx", s->lx_m, 0.0, big, 1, "m");
-    RANGE("box.ly", s->ly_m, 0.0, big, 1, "m");
-    RANGE("box.gap", s->gap_m, 0.0, big, 1, "m");
-    RANGE("drive.frequency", s->frequency_Hz, 0.0, 1e6, 0, "Hz");
-    RANGE("drive.gamma", s->gamma, 0.0, 1e3, 0, "");
-    RANGE("drive.gravity", s->gravity_m_s2, 0.0, 1e4, 0, "m/s^2");
-    if (s->gamma > 0.0 && s->frequency_Hz <= 0.0)
-        return fail(msg, len, "drive.frequency = %g Hz must be > 0 when drive.gamma = %g > 0",
-                    s->frequency_Hz, s->gamma);
     if (s->n_species < 1 || s->n_species > VL_MAX_SPECIES)
         return fail(msg, len, "n_species = %d is out of range: allowed [1, %d]", s->n_species,
                     VL_MAX_SPECIES);
+    if (check_table(s, msg, len) != VL_OK) return VL_ERR_INPUT;
+    if (s->gamma > 0.0 && s->frequency_Hz <= 0.0)
+        return fail(msg, len, "drive.frequency = %g Hz must be > 0 when drive.gamma = %g > 0",
+                    s->frequency_Hz, s->gamma);
     static const char *names[VL_MAX_SPECIES] = { "large", "small", "species2", "species3" };
-    double rmax = 0.0, rmin = INFINITY;
+    double rmax = 0.0;
     int64_t ntot = 0;
     for (int k = 0; k < s->n_species; k++) {
         const vl_species *sp = &s->species[k];
-        char f[48];
-        snprintf(f, sizeof f, "%s.radius", names[k]);
-        RANGE(f, sp->radius_m, 0.0, big, 1, "m");
-        snprintf(f, sizeof f, "%s.density", names[k]);
-        RANGE(f, sp->density_kg_m3, 0.0, 1e6, 1, "kg/m^3");
-        if (sp->count < 0) {
-            snprintf(f, sizeof f, "%s.volume_fraction", names[k]);
-            RANGE(f, sp->volume_fraction, 0.0, 0.74, 0, "");
-        } else if (sp->count > VL_MAX_PARTICLES) {
-            return fail(msg, len, "%s.count = %lld is out of range: allowed [0, %lld]", names[k],
-                        (long long)sp->count, (long long)VL_MAX_PARTICLES);
-        }
         if (2.0 * sp->radius_m >= s->gap_m)
             return fail(msg, len,
                         "box.gap = %g m is smaller than a %s diameter (%g m): allowed gap > %g m",
                         s->gap_m, names[k], 2.0 * sp->radius_m, 2.0 * sp->radius_m);
         if (sp->radius_m > rmax) rmax = sp->radius_m;
-        if (sp->radius_m < rmin) rmin = sp->radius_m;
         int64_t n = vl_scene_count(s, k);
         if (n > VL_MAX_PARTICLES)
             return fail(msg, len, "%s: %lld spheres is too many: allowed at most %lld", names[k],
@@ -222,37 +227,10 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
     if (ntot > VL_MAX_PARTICLES)
         return fail(msg, len, "%lld spheres in all is too many: allowed at most %lld",
                     (long long)ntot, (long long)VL_MAX_PARTICLES);
-    RANGE("contact.restitution", s->restitution, 0.0, 1.0, 1, "");
-    RANGE("contact.restitution_wall", s->restitution_wall, 0.0, 1.0, 1, "");
-    if (s->stiffness_N_m == 0.0)
-        RANGE("contact.contact_time", s->contact_time_s, 0.0, 1.0, 1, "s");
-    else
-        RANGE("contact.stiffness", s->stiffness_N_m, 0.0, 1e15, 1, "N/m");
-    RANGE("contact.friction", s->friction, 0.0, 10.0, 0, "");
-    RANGE("contact.friction_wall", s->friction_wall, 0.0, 10.0, 0, "");
-    if (s->tangential != VL_TANGENTIAL_COULOMB && s->tangential != VL_TANGENTIAL_HISTORY)
-        return fail(msg, len, "contact.tangential = %d: allowed coulomb or history",
-                    (int)s->tangential);
-    RANGE("contact.tangential_stiffness", s->tangential_stiffness, 0.0, 10.0, 0, "");
-    RANGE("contact.tangential_damping", s->tangential_damping, 0.0, 100.0, 0, "");
-    if (s->dt_s != 0.0) RANGE("run.dt", s->dt_s, 0.0, 1.0, 1, "s");
-    else RANGE("run.steps_per_contact", s->steps_per_contact, 1.0, 1e6, 0, "");
-    RANGE("run.duration", s->duration_s, 0.0, 1e9, 0, "s");
-    RANGE("run.cycles", s->cycles, 0.0, 1e12, 0, "");
-    RANGE("run.warmup", s->warmup_s, 0.0, 1e9, 0, "s");
-    RANGE("run.initial_speed", s->initial_speed_m_s, 0.0, 1e3, 0, "m/s");
-    if (s->integrator < VL_INTEGRATOR_VERLET || s->integrator > VL_INTEGRATOR_VERLET_PREDICT_EDGE)
-        return fail(msg, len, "run.integrator = %d: allowed verlet, verlet-predict, verlet-edge, "
-                    "verlet-predict-edge",
-                    (int)s->integrator);
-    RANGE("numerics.skin", s->skin_m, 0.0, rmax * 4.0, 0, "m");
-    RANGE("numerics.max_overlap_fraction", s->max_overlap_fraction, 0.0, 1.0, 1, "");
-    if (s->pair_capacity < 0 || s->pair_capacity > UINT32_MAX / 2)
-        return fail(msg, len, "numerics.pair_capacity = %lld is out of range: allowed 0 (automatic) "
-                    "or [1, %lld]", (long long)s->pair_capacity, (long long)(UINT32_MAX / 2));
-    if (s->threads < 1 || s->threads > VL_MAX_THREADS)
-        return fail(msg, len, "run.threads = %d is out of range: allowed [1, %d]", s->threads,
-                    VL_MAX_THREADS);
+    if (s->skin_m > VL_MAX_SKIN_OVER_RMAX * rmax)
+        return fail(msg, len, "numerics.skin = %g m is out of range: allowed [0, %g] m (%g times "
+                    "the largest radius)", s->skin_m, VL_MAX_SKIN_OVER_RMAX * rmax,
+                    VL_MAX_SKIN_OVER_RMAX);
     /* the 3x3 cell stencil must not see a neighbour twice through the periodic box */
     double cell = 2.0 * rmax + vl_scene_skin(s);
     double need = VL_MIN_CELLS * cell;
@@ -263,44 +241,25 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
         return fail(msg, len, "box.ly = %g m is too small for spheres of radius %g m: allowed >= %g m",
                     s->ly_m, rmax, need);
     const vl_measure *m = &s->measure;
-    if (m->gr < VL_GR_NONE || m->gr > VL_GR_ALL)
-        return fail(msg, len, "measure.gr = %d: allowed none, LL, LL+Ls, all", (int)m->gr);
-    RANGE("measure.gr_bin", m->gr_bin_m, 0.0, big, 1, "m");
-    RANGE("measure.gr_rmax", m->gr_rmax_m, m->gr_bin_m, 0.5 * fmin(s->lx_m, s->ly_m), 0, "m");
+    const double half_box = 0.5 * fmin(s->lx_m, s->ly_m);
+    if (m->gr_rmax_m < m->gr_bin_m || m->gr_rmax_m > half_box)
+        return fail(msg, len, "measure.gr_rmax = %g m is out of range: allowed [%g, %g] m "
+                    "(measure.gr_bin to half the box)", m->gr_rmax_m, m->gr_bin_m, half_box);
     if (m->gr != VL_GR_NONE && m->gr_rmax_m / m->gr_bin_m > VL_MAX_GR_BINS)
         return fail(msg, len, "measure.gr_rmax / measure.gr_bin = %g bins: allowed at most %d",
                     m->gr_rmax_m / m->gr_bin_m, VL_MAX_GR_BINS);
-    if (m->vdist_bins < 2 || m->vdist_bins > VL_MAX_GR_BINS)
-        return fail(msg, len, "measure.vdist_bins = %d is out of range: allowed [2, %d]",
-                    m->vdist_bins, VL_MAX_GR_BINS);
-    RANGE("measure.vdist_range", m->vdist_range, 0.0, 100.0, 1, "");
-    if (m->msd_points < 2 || m->msd_points > 10000000)
-        return fail(msg, len, "measure.msd_points = %d is out of range: allowed [2, 10000000]",
-                    m->msd_points);
-    if (m->block_samples < 1 || m->block_samples > 1000000)
-        return fail(msg, len, "measure.block_samples = %d is out of range: allowed [1, 1000000]",
-                    m->block_samples);
-    if (m->series_points < 2 || m->series_points > 10000000)
-        return fail(msg, len, "measure.series_points = %d is out of range: allowed [2, 10000000]",
-                    m->series_points);
-    RANGE("measure.fit_after", m->fit_after_s, 0.0, 1e9, 0, "s");
     if (m->depletion_fit && s->n_species >= 2 &&
         2.0 * s->species[1].radius_m / m->gr_bin_m > VL_OBS_FIT_MAX_POINTS)
         return fail(msg, len, "measure.gr_bin = %g m gives more than %d bins in the depletion-fit "
                     "window 2 r_s: allowed gr_bin >= %g m", m->gr_bin_m, VL_OBS_FIT_MAX_POINTS,
                     2.0 * s->species[1].radius_m / VL_OBS_FIT_MAX_POINTS);
-    if (m->sample_every < 1)
-        return fail(msg, len, "measure.sample_every = %lld is out of range: allowed >= 1",
-                    (long long)m->sample_every);
-    RANGE("measure.drag_force", m->drag_force_N, -1e6, 1e6, 0, "N");
-    if (m->drag_count < 0 || m->drag_count > vl_scene_count(s, 0))
+    if (m->drag_count > vl_scene_count(s, 0))
         return fail(msg, len, "measure.drag_count = %lld is out of range: allowed [0, %lld] (large spheres)",
                     (long long)m->drag_count, (long long)vl_scene_count(s, 0));
     if (m->depletion_fit && (m->gr == VL_GR_NONE || !m->pressure))
         return fail(msg, len, "measure.depletion_fit = yes needs measure.gr and measure.pressure");
     if (s->n_species < 2 && (m->depletion_fit || m->gr > VL_GR_LL))
         return fail(msg, len, "measure: the depletion fit and L-s G(r) need two species");
-    (void)rmin;
     return VL_OK;
 }
 
