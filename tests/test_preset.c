@@ -2,6 +2,7 @@
  * format: round trips, every error naming line, key and range, and a
  * recorded run with a live parameter change replaying to the same hashes. */
 #include "helpers.h"
+#include "keys.h"
 
 #include <dirent.h>
 #include <inttypes.h>
@@ -360,6 +361,87 @@ static void test_recording_reader_refuses_damaged_text_naming_the_line(void **st
     (void)head_lines;
 }
 
+/* Sets key k of s to v (the field's own type) with its pair switched to k. */
+static void put_active(vl_scene *s, const key_def *k, double v)
+{
+    vl__key_select(s, k);
+    vl__key_put(s, k, 0, v);
+}
+
+/* Expects vl_scene_check to refuse s naming k's field, its value and "out of range". */
+static void expect_range_error(const vl_scene *s, const key_def *k, double v)
+{
+    char msg[VL_MSG_LEN], field[64], value[64];
+    snprintf(field, sizeof field, "%s.%s = ", k->section, k->name);
+    snprintf(value, sizeof value, k->kind == KK_REAL ? "%g" : "%.15g", v);
+    vl_code c = vl_scene_check(s, msg, sizeof msg);
+    if (c != VL_ERR_INPUT || !strstr(msg, field) || !strstr(msg, value) ||
+        !strstr(msg, "out of range"))
+        print_error("%s%s: check gave %d, \"%s\"\n", field, value, (int)c, msg);
+    assert_int_equal(c, VL_ERR_INPUT);
+    assert_non_null(strstr(msg, field));
+    assert_non_null(strstr(msg, value));
+    assert_non_null(strstr(msg, "out of range"));
+}
+
+/* The scene check reads its ranges from the key table: for a scene built in
+ * C (no INI text), every key set just beyond either end of its table range,
+ * or to a choice or yes/no value that does not exist, is refused by
+ * vl_scene_check with a message naming the key and the value. */
+static void test_every_table_range_is_enforced_by_scene_check_of_a_c_scene(void **state)
+{
+    (void)state;
+    int checked = 0;
+    for (size_t i = 0; i < VL_KEY_COUNT; i++) {
+        const key_def *k = &vl__keys[i];
+        const vl_scene def = vl_scene_default();
+        vl_scene s = def;
+        switch (k->kind) {
+        case KK_U64: continue; /* every seed is allowed */
+        case KK_BOOL: put_active(&s, k, 2.0); expect_range_error(&s, k, 2.0); checked++; continue;
+        case KK_ENUM: {
+            int n = 0;
+            while (k->enums[n]) n++;
+            put_active(&s, k, n);
+            expect_range_error(&s, k, n);
+            checked++;
+            continue;
+        }
+        case KK_REAL: case KK_INT: case KK_I64: break;
+        }
+        const int integer = k->kind != KK_REAL;
+        const double above = integer ? k->hi + 1.0 : nextafter(k->hi, INFINITY);
+        put_active(&s, k, above);
+        expect_range_error(&s, k, above);
+        /* below: the bound itself where it is open, else the next value down;
+         * a count below 0 is not a count (the pair then uses volume_fraction) */
+        if (k->is_switch && integer) { checked++; continue; }
+        const double below = k->lo_open ? k->lo : integer ? k->lo - 1.0 : nextafter(k->lo, -INFINITY);
+        if (k->is_switch && below == 0.0) { checked++; continue; } /* 0 is "not given" */
+        s = def;
+        put_active(&s, k, below);
+        expect_range_error(&s, k, below);
+        checked++;
+    }
+    printf("  %d keys' ranges refused by vl_scene_check\n", checked);
+    assert_int_equal(checked, VL_KEY_COUNT - 1); /* all but run.seed */
+
+    /* species 2 and 3, which no preset names, go through the [large] rows */
+    vl_scene s = vl_scene_default();
+    s.n_species = 3;
+    s.species[2] = s.species[1];
+    s.species[2].density_kg_m3 = -1.0;
+    char msg[VL_MSG_LEN];
+    assert_int_equal(vl_scene_check(&s, msg, sizeof msg), VL_ERR_INPUT);
+    printf("  %s\n", msg);
+    assert_non_null(strstr(msg, "species2.density = -1 kg/m^3 is out of range: allowed (0, 1000000] kg/m^3"));
+    /* a NaN is out of every range, and the message says which field */
+    s = vl_scene_default();
+    s.measure.vdist_range = NAN;
+    assert_int_equal(vl_scene_check(&s, msg, sizeof msg), VL_ERR_INPUT);
+    assert_non_null(strstr(msg, "measure.vdist_range = nan"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -372,6 +454,7 @@ int main(void)
         cmocka_unit_test(test_either_or_pairs_conflict_in_one_text_and_later_assignment_wins),
         cmocka_unit_test(test_set_overrides_one_key_and_refuses_malformed_assignments),
         cmocka_unit_test(test_keys_list_names_every_key_the_writer_writes),
+        cmocka_unit_test(test_every_table_range_is_enforced_by_scene_check_of_a_c_scene),
         cmocka_unit_test(test_recorded_run_with_param_change_replays_to_same_hashes),
         cmocka_unit_test(test_recording_reader_refuses_damaged_text_naming_the_line),
     };
