@@ -2,7 +2,7 @@
 #   make            the core library and both front ends
 #   make run        the TUI on presets/default.ini
 #   make test       the whole test suite (unit, physics, determinism, fronts)
-#   make sanitize   the suite under ASan + UBSan
+#   make sanitize   the suite under ASan + UBSan (asserts on: DEBUG=1)
 #   make bench      throughput, side by side with LAMMPS when installed
 #   make bench-accuracy   run time against error (docs/bench/accuracy.tsv, PNGs)
 #   make stress     the stability stress map (docs/bench/stress.tsv)
@@ -30,6 +30,15 @@ VL_LIBS    = $(PC_LIBS) -lm
 # What the core reports as its build flags (manifest.json, --version): the
 # ones that decide its arithmetic.
 VL_CODEGEN := -std=gnu11 $(OPT) -fopenmp -ffp-contract=off -fno-fast-math $(CFLAGS)
+
+# Internal invariants of the core are assert()s: kept in debug builds
+# (DEBUG=1, best in a BUILD of its own; make sanitize and the -O0 golden build
+# of make test are such builds), compiled out of core/ otherwise (-DNDEBUG).
+# Tests and fronts are never built with NDEBUG.
+DEBUG ?= 0
+ifeq ($(DEBUG),0)
+$(BUILD)/core/%.o: VL_CFLAGS += -DNDEBUG
+endif
 
 ifeq ($(V),1)
 Q :=
@@ -109,7 +118,7 @@ run: all
 test: deps
 	$(Q)sh .ci/install-deps tmux python3
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(TEST_BIN)
-	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 $(BUILD)/O0/tests/test_determinism
+	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 DEBUG=1 $(BUILD)/O0/tests/test_determinism
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O2 OPT=-O2 $(BUILD)/O2/tests/test_determinism
 	$(Q)BUILD=$(BUILD) sh tests/run.sh
 
@@ -121,7 +130,7 @@ validate: lib $(BUILD)/tests/test_equilibrium
 	$(Q)VL_VALIDATE=1 $(BUILD)/tests/test_equilibrium 2>&1
 
 sanitize: deps
-	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" \
+	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" DEBUG=1 \
 	  CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
 	  LDFLAGS="-fsanitize=address,undefined" \
 	  $(BUILD)/san/libvlayer.a $(TEST_SRC:tests/%.c=$(BUILD)/san/tests/%) \

@@ -4,6 +4,7 @@
  * not. */
 #include "internal.h"
 
+#include <assert.h>
 #include <string.h>
 
 /* The loops over spheres take their arrays as restrict pointers, parameters
@@ -363,6 +364,7 @@ static int free_run_bounded(vl_world *w, const span *s, const variant *var, size
 int vl__kick_drift(vl_world *w, bool spin, bool closing, size_t b, size_t e)
 {
     vl_arrays *a = &w->a;
+    assert(b % FREE_BLOCK == 0 && b <= e && e <= w->n); /* ranges own whole move_over blocks */
     const variant *var = &variants[a->px != NULL][closing];
     const span s = span_of(w);
     if (w->shortcuts_off) {

@@ -5,6 +5,7 @@
  * is written once. */
 #include "keys.h"
 
+#include <assert.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <string.h>
@@ -143,6 +144,7 @@ int vl__key_active(const vl_scene *s, const key_def *k, int shift)
 {
     if (k->pair == KP_NONE) return 1;
     const key_def *sw = switch_of(k);
+    assert(sw); /* every pair has a switch member */
     const int given = switch_given(s, sw, shift);
     return k->is_switch ? given : !given;
 }
@@ -151,6 +153,7 @@ void vl__key_select(vl_scene *s, const key_def *k)
 {
     if (k->pair == KP_NONE || k->is_switch) return;
     const key_def *sw = switch_of(k);
+    assert(sw);
     vl__key_put(s, sw, 0, sw->kind == KK_REAL ? 0.0 : -1.0);
 }
 

@@ -2,6 +2,7 @@
  * memory, and the capacities of the tables sized from the scene. */
 #include "internal.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -127,6 +128,7 @@ size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base)
     a.scratch = a.contact_f;
     TAKE(a.obs, vl__obs_size(s), unsigned char);
 #undef TAKE
+    assert(off % VL_WORLD_ALIGN == 0); /* every array starts on an aligned boundary */
     if (w) {
         w->a = a;
         w->n = n;

@@ -7,6 +7,7 @@
  * tangential-spring history is carried from the old list to the new one. */
 #include "internal.h"
 
+#include <assert.h>
 #include <float.h>
 #include <math.h>
 #include <string.h>
@@ -232,6 +233,7 @@ void vl__rebuild(vl_world *w)
     for (size_t i = 0; i < n; i++)
         for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) a->pair_i[p] = (uint32_t)i;
     w->n_pairs = np;
+    assert(np <= w->pair_cap); /* the list stops at the capacity, with VL_ERR_OVERFLOW */
     if (history) {
         for (size_t i = 0; i < n; i++)
             for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {

@@ -1,6 +1,7 @@
 /* place.c -- the initial placement of the spheres. */
 #include "internal.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -47,6 +48,7 @@ static void placer_add(placer *pl, double x, double y, double z, double r, int k
 {
     vl_world *w = pl->w;
     vl_arrays *a = &w->a;
+    assert(pl->placed < w->n); /* place() adds each species' count, no more */
     size_t i = pl->placed++;
     a->x[i] = x; a->y[i] = y; a->z[i] = z;
     a->radius[i] = r;

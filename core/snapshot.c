@@ -1,11 +1,13 @@
 /* snapshot.c -- the state hash, and snapshots of the whole world block. */
 #include "internal.h"
 
+#include <assert.h>
 #include <stdio.h>
 #include <string.h>
 
 uint64_t vl_world_hash(const vl_world *w)
 {
+    assert(w->magic == VL_WORLD_MAGIC); /* not a destroyed or foreign block */
     const vl_arrays *a = &w->a;
     const size_t n = w->n;
     uint64_t h = VL_HASH_SEED;

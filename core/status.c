@@ -3,6 +3,7 @@
  * a world exists. */
 #include "internal.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -44,6 +45,7 @@ static void record_failure(vl_world *w, int pass, vl_code code, size_t slot, int
 void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
                  const char *quantity, double value, double limit)
 {
+    assert(pass >= VL_PASS_DRIFT && pass <= VL_PASS_PAIRS);
 #pragma omp critical(vl_fail)
     record_failure(w, pass, code, slot, other_slot, quantity, value, limit);
 }

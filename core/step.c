@@ -2,6 +2,7 @@
  * samples and contact sums are due. */
 #include "internal.h"
 
+#include <assert.h>
 #include <math.h>
 #include <sched.h>
 #include <stdatomic.h>
@@ -127,6 +128,7 @@ static vl_code step_threads(vl_world *w, uint64_t nsteps)
 #pragma omp parallel num_threads(nt)
     {
         const int t = omp_get_thread_num(), tn = omp_get_num_threads();
+        assert(tn <= VL_MAX_THREADS); /* flags, contacts, worst: one slot per thread */
         if (t == 0) spin_barrier_init(&bar, tn);
 #pragma omp barrier
         int sense = 0;
