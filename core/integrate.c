@@ -11,7 +11,7 @@
  * or fields of the structs below passed by value: that is what lets the
  * compiler vectorise them (restrict on locals is not used). */
 
-/* Three components of one per-sphere quantity, from the span's first sphere. */
+/* The three components of one per-sphere quantity, indexed by slot. */
 typedef struct vec3 {
     double *restrict x, *restrict y, *restrict z;
 } vec3;
@@ -45,7 +45,6 @@ typedef struct span {
     double bound2;             /* square of the move bound [m^2] */
 } span;
 
-
 static cvec3 as_const(vec3 v) { return (cvec3){ v.x, v.y, v.z }; }
 
 /* The same pointers without restrict, for a helper inlined into a loop
@@ -57,6 +56,7 @@ typedef struct ptr3 {
 
 static inline __attribute__((always_inline)) ptr3 plain(vec3 v) { return (ptr3){ v.x, v.y, v.z }; }
 
+/* The span of the world's arrays and constants for this step. */
 static span span_of(const vl_world *w)
 {
     const vl_arrays *a = &w->a;

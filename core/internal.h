@@ -192,7 +192,7 @@ struct vl_world {
     vl_arrays a;
 };
 
-/* Lays the pointers out from w->scene; returns the bytes used. With w NULL
+/* layout.c: lays the pointers out from w->scene; returns the bytes used. With w NULL
  * only counts. */
 size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base);
 

@@ -107,7 +107,7 @@ static const double *old_history(const vl_old_contact *old, size_t n_old, uint32
     return NULL;
 }
 
-/* The drift's displacement test (world.c) for the interval that starts:
+/* The drift's displacement test (integrate.c) for the interval that starts:
  * move_bound, a little above the fastest sphere's move in one step now, and
  * bound_steps, the steps that many such moves take to come within half the
  * skin, with a margin for the rounding of each step's position sums (at most
