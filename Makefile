@@ -4,7 +4,7 @@
 #   make test       the whole test suite (unit, physics, determinism, fronts);
 #                   make test T=test_observe runs one test (or several, T="a b")
 #   make check      the fast unit tests only (no TUI or tmux, no long physics)
-#   make sanitize   the suite under ASan + UBSan
+#   make sanitize   the suite under ASan + UBSan (asserts on: DEBUG=1)
 #   make bench      throughput, side by side with LAMMPS when installed
 #   make bench-accuracy   run time against error (docs/bench/accuracy.tsv, PNGs)
 #   make stress     the stability stress map (docs/bench/stress.tsv)
@@ -32,6 +32,15 @@ VL_LIBS    = $(PC_LIBS) -lm
 # What the core reports as its build flags (manifest.json, --version): the
 # ones that decide its arithmetic.
 VL_CODEGEN := -std=gnu11 $(OPT) -fopenmp -ffp-contract=off -fno-fast-math $(CFLAGS)
+
+# Internal invariants of the core are assert()s: kept in debug builds
+# (DEBUG=1, best in a BUILD of its own; make sanitize and the -O0 golden build
+# of make test are such builds), compiled out of core/ otherwise (-DNDEBUG).
+# Tests and fronts are never built with NDEBUG.
+DEBUG ?= 0
+ifeq ($(DEBUG),0)
+$(BUILD)/core/%.o: VL_CFLAGS += -DNDEBUG
+endif
 
 ifeq ($(V),1)
 Q :=
@@ -84,6 +93,21 @@ $(BUILD)/tests/%: tests/%.c $(LIB)
 	@$(if $(Q),echo "  TEST    $@")
 	$(Q)$(CC) $(VL_CFLAGS) -Itests $< $(LIB) -o $@ $(LDFLAGS) $(CMOCKA_LIBS) $(VL_LIBS) -ldl
 
+# The usage example of core/vlayer.h's opening comment, cut out of it (the
+# lines from "Use" to the comment's end, without their " *     "), so the
+# header's example and the test that compiles and runs it cannot drift apart.
+$(BUILD)/tests/vlayer_example.inc: core/vlayer.h
+	@mkdir -p $(dir $@)
+	$(Q)sed -n '/^ \* Use (/,/^ \*\/$$/s/^ \*     //p' $< >$@ && grep -q vl_world_init $@ || \
+	  { rm -f $@; echo "$<: no usage example found" >&2; exit 1; }
+# ... and the version and layout its recording example shows.
+$(BUILD)/tests/vlayer_example.h: core/vlayer.h
+	@mkdir -p $(dir $@)
+	$(Q)sed -n -e 's/^ \*     layout \([0-9]*\) .*/#define EXAMPLE_LAYOUT \1u/p' \
+	  -e 's/^ \*     version \([^ ]*\) .*/#define EXAMPLE_VERSION "\1"/p' $< >$@
+$(BUILD)/tests/test_header: $(BUILD)/tests/vlayer_example.inc $(BUILD)/tests/vlayer_example.h
+$(BUILD)/tests/test_header: VL_CFLAGS += -I$(BUILD)/tests
+
 $(BUILD)/bench/%: bench/%.c $(LIB)
 	@mkdir -p $(dir $@)
 	$(Q)$(CC) $(VL_CFLAGS) $< $(LIB) -o $@ $(LDFLAGS) $(VL_LIBS)
@@ -99,7 +123,7 @@ T ?=
 test: deps
 	$(Q)sh .ci/install-deps tmux python3
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(TEST_BIN)
-	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 $(BUILD)/O0/tests/test_determinism
+	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 DEBUG=1 $(BUILD)/O0/tests/test_determinism
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O2 OPT=-O2 $(BUILD)/O2/tests/test_determinism
 	$(Q)BUILD=$(BUILD) T="$(T)" sh tests/run.sh
 
@@ -118,7 +142,7 @@ validate: lib $(BUILD)/tests/test_equilibrium
 	$(Q)VL_VALIDATE=1 $(BUILD)/tests/test_equilibrium 2>&1
 
 sanitize: deps
-	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" \
+	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" DEBUG=1 \
 	  CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
 	  LDFLAGS="-fsanitize=address,undefined" \
 	  $(BUILD)/san/libvlayer.a $(TEST_SRC:tests/%.c=$(BUILD)/san/tests/%) \

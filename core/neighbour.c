@@ -7,6 +7,7 @@
  * tangential-spring history is carried from the old list to the new one. */
 #include "internal.h"
 
+#include <assert.h>
 #include <float.h>
 #include <math.h>
 #include <string.h>
@@ -106,7 +107,7 @@ static const double *old_history(const vl_old_contact *old, size_t n_old, uint32
     return NULL;
 }
 
-/* The drift's displacement test (world.c) for the interval that starts:
+/* The drift's displacement test (integrate.c) for the interval that starts:
  * move_bound, a little above the fastest sphere's move in one step now, and
  * bound_steps, the steps that many such moves take to come within half the
  * skin, with a margin for the rounding of each step's position sums (at most
@@ -232,6 +233,7 @@ void vl__rebuild(vl_world *w)
     for (size_t i = 0; i < n; i++)
         for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) a->pair_i[p] = (uint32_t)i;
     w->n_pairs = np;
+    assert(np <= w->pair_cap); /* the list stops at the capacity, with VL_ERR_OVERFLOW */
     if (history) {
         for (size_t i = 0; i < n; i++)
             for (uint32_t p = a->pair_first[i]; p < a->pair_first[i + 1]; p++) {
