@@ -7,6 +7,7 @@
 #   make sanitize   the suite under ASan + UBSan
 #   make bench      throughput, side by side with LAMMPS when installed
 #   make bench-accuracy   run time against error (docs/bench/accuracy.tsv, PNGs)
+#   make bench-impact     the oblique-impact benchmark (docs/bench/impact.tsv, PNGs)
 #   make stress     the stability stress map (docs/bench/stress.tsv)
 #   make install    PREFIX=/usr/local DESTDIR=
 # Missing Debian packages are installed first (.ci/install-deps). V=1 for
@@ -50,7 +51,7 @@ BENCH_SRC := $(wildcard bench/*.c)
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
 
-.PHONY: all deps lib run test check sanitize validate bench bench-accuracy stress figures fuzz install clean
+.PHONY: all deps lib run test check sanitize validate bench bench-accuracy bench-impact stress figures fuzz install clean
 
 all: deps
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS)
@@ -133,6 +134,14 @@ bench-accuracy: deps
 	$(Q)sh .ci/install-deps gnuplot
 	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_accuracy
 	$(Q)BUILD=$(BUILD) sh bench/accuracy.sh
+
+# Both tangential models against Chung & Ooi's oblique-impact test (docs/impact.md).
+bench-impact: deps
+	$(Q)sh .ci/install-deps gnuplot
+	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_impact
+	$(Q)$(BUILD)/bench/bench_impact >docs/bench/impact.tsv.tmp && mv docs/bench/impact.tsv.tmp docs/bench/impact.tsv
+	$(Q)cd docs/bench && gnuplot impact.gp
+	@echo "# table docs/bench/impact.tsv, plots docs/bench/impact-*.png"
 
 stress: deps
 	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_stress
