@@ -45,7 +45,8 @@
 #define IMPACT_SPEED_M_S 3.9            /* resultant incident speed [m/s] */
 #define IMPACT_MU 0.092                 /* sphere-wall friction [1] */
 #define IMPACT_E 0.98                   /* normal restitution [1] */
-#define PAPER_E 0.9                     /* the depletion paper's e, for one knob row [1] */
+#define PAPER_E 0.9                     /* the depletion paper's e, for the knob rows [1] */
+#define LAYER_MU 0.2                    /* vlayer's default friction (docs/model.md) [1] */
 
 /* Hertz contact duration of a sphere on a rigid flat, t = 2.94 delta_max / v
  * with delta_max = (15 m v^2 / (16 E* R^1/2))^(2/5) (Johnson, Contact
@@ -83,7 +84,7 @@ typedef struct knobs {
 
 /* The sweep: both models at the benchmark's mu and e with the brief's knobs,
  * then the rows that show which knob sets the friction (mu, and the e that
- * sets gamma_n). */
+ * sets gamma_n), then the layer's own contact laws. */
 static const knobs sets[] = {
     { "coulomb_gt0.25", VL_TANGENTIAL_COULOMB, 0.25, 2.0 / 7.0, IMPACT_MU, IMPACT_E },
     { "coulomb_gt0.5", VL_TANGENTIAL_COULOMB, 0.5, 2.0 / 7.0, IMPACT_MU, IMPACT_E },
@@ -96,6 +97,9 @@ static const knobs sets[] = {
     { "history_kt2/7_mu0.5", VL_TANGENTIAL_HISTORY, 0.5, 2.0 / 7.0, 0.5, IMPACT_E },
     { "coulomb_gt0.5_e0.9", VL_TANGENTIAL_COULOMB, 0.5, 2.0 / 7.0, IMPACT_MU, PAPER_E },
     { "history_kt2/7_e0.9", VL_TANGENTIAL_HISTORY, 0.5, 2.0 / 7.0, IMPACT_MU, PAPER_E },
+    /* the layer's own contacts: vlayer's defaults, and lammps-parity's ratios */
+    { "coulomb_vlayer_default", VL_TANGENTIAL_COULOMB, 0.5, 2.0 / 7.0, LAYER_MU, PAPER_E },
+    { "history_lammps_parity", VL_TANGENTIAL_HISTORY, 0.5, 2.0 / 7.0, LAYER_MU, PAPER_E },
 };
 
 /* Hertz duration of the normal impact at the benchmark's speed [s]. */
