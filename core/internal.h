@@ -4,6 +4,7 @@
 #define VL_INTERNAL_H
 
 #include "vlayer.h"
+#include "drive.h"
 
 #include <stdbool.h>
 
@@ -157,13 +158,8 @@ struct vl_world {
                                    plate test, as if every sphere were marked, and every
                                    listed partner's periodic shift found on its own */
 
-    /* drive: phase = phase0 + omega (step - step0) dt keeps t = n dt exact
-     * and the plate continuous when the frequency changes */
     double param[VL_PARAM_COUNT];
-    double omega;               /* [rad/s] */
-    double amplitude;           /* [m] */
-    double phase0;              /* [rad] */
-    uint64_t phase_step0;
+    vl_drive drive;             /* the plates' motion (drive.c) */
 
     /* state */
     uint64_t step;
@@ -208,7 +204,12 @@ void vl__forces_collect(vl_world *w, size_t b, size_t e);
 /* After a kick has used the forces: spheres [b, e) marked in contact_mark by
  * the last force pass get gravity alone back (the plate pass adds to it). */
 void vl__forces_reset(vl_world *w, size_t b, size_t e);
+/* drive.c: the bottom plate at any step [m, m/s] (the step before the last
+ * change, or before 0, too); the drive of (gamma, freq) from w->step, at
+ * init and at a change (continuous position and velocity). */
 void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
+void vl__drive_init(vl_world *w, double gamma, double freq_Hz);
+void vl__drive_set(vl_world *w, double gamma, double freq_Hz);
 
 /* The health checks record the failure the serial loops meet first: an
  * earlier pass of the step, then a lower slot, whichever thread reports. */

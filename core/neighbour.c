@@ -118,7 +118,7 @@ static void set_move_bound(vl_world *w, double v2max)
     /* no coordinate between rebuilds is near this (the health checks stop
        an escape first): wrapped x and y within the box plus half the skin,
        z between the plates */
-    const double coord = 10.0 * (w->lx + w->ly + w->gap + fabs(w->amplitude) + w->skin);
+    const double coord = 10.0 * (w->lx + w->ly + w->gap + fabs(w->drive.amplitude) + w->skin);
     const double per_step = move * (1.0 + 8.0 * DBL_EPSILON) + 2.0 * DBL_EPSILON * coord;
     const double budget = 0.5 * w->skin * (1.0 - VL_MOVE_BOUND_SLACK);
     w->move_bound = 0.0;

@@ -2,6 +2,7 @@
  * Own code rather than GSL's so that the state is four words the world
  * hash and snapshot cover directly. */
 #include "internal.h"
+#include "elementary.h"
 
 #include <math.h>
 
@@ -44,5 +45,5 @@ double vl__rng_normal(uint64_t s[4])
 {
     double u1 = 1.0 - vl__rng_uniform(s); /* (0, 1] */
     double u2 = vl__rng_uniform(s);
-    return sqrt(-2.0 * log(u1)) * cos(2.0 * M_PI * u2);
+    return sqrt(-2.0 * vl_math_log(u1)) * vl_math_cos(2.0 * M_PI * u2); /* our own: replay anywhere */
 }

@@ -1,6 +1,7 @@
 /* scene.c -- scene defaults, validation and the contact laws derived from it. */
 #include "vlayer.h"
 #include "internal.h"
+#include "elementary.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -142,7 +143,7 @@ vl_contact_law vl_scene_contact_law(const vl_scene *s, int a, int b)
         double mb = s->species[b].density_kg_m3 * vl_sphere_volume(s->species[b].radius_m);
         law.m_eff_kg = ma * mb / (ma + mb);
     }
-    double ln_e = log(e);
+    double ln_e = vl_math_log(e); /* our own: the same constants with any libm */
     if (s->stiffness_N_m > 0.0) {
         /* one k_n; damping from e: beta = c w0 / sqrt(1 + c^2), c = -ln e / pi */
         double c = -ln_e / M_PI;

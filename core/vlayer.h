@@ -31,7 +31,7 @@ extern "C" {
 #define VL_VERSION "0.1.0"
 /* Bumped whenever the world memory layout, the snapshot format or what the
  * state hash covers changes (recordings carry hashes). */
-#define VL_LAYOUT_VERSION 8u
+#define VL_LAYOUT_VERSION 9u
 
 /* The compiler flags that decide the core's arithmetic, as the core was
  * built (same binary, scene and seed give the same bits; other flags may not). */

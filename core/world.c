@@ -373,25 +373,6 @@ static vl_code place(vl_world *w, vl_status *st)
 
 /* ------------------------------------------------------------------- init */
 
-void vl__plate(const vl_world *w, uint64_t step, double *z, double *vz)
-{
-    double phase = w->phase0 + w->omega * ((double)(step - w->phase_step0) * w->dt);
-    *z = w->amplitude * sin(phase);
-    *vz = w->amplitude * w->omega * cos(phase);
-}
-
-static void set_drive(vl_world *w, double gamma, double freq)
-{
-    /* keep the plate's phase continuous across a frequency change */
-    double phase = w->phase0 + w->omega * ((double)(w->step - w->phase_step0) * w->dt);
-    w->param[VL_PARAM_GAMMA] = gamma;
-    w->param[VL_PARAM_FREQUENCY] = freq;
-    w->omega = 2.0 * M_PI * freq;
-    w->amplitude = w->omega > 0.0 ? gamma * w->gravity / (w->omega * w->omega) : 0.0;
-    w->phase0 = fmod(phase, 2.0 * M_PI);
-    w->phase_step0 = w->step;
-}
-
 static void set_laws(vl_world *w)
 {
     const vl_scene *s = &w->scene;
@@ -479,10 +460,7 @@ vl_world *vl_world_init(void *mem, size_t bytes, const vl_scene *s, vl_status *s
     w->param[VL_PARAM_FRICTION] = s->friction;
     w->param[VL_PARAM_FRICTION_WALL] = s->friction_wall;
     w->param[VL_PARAM_DRAG_FORCE] = s->measure.drag_force_N;
-    w->omega = 0.0;
-    w->phase0 = 0.0;
-    w->phase_step0 = 0;
-    set_drive(w, s->gamma, s->frequency_Hz);
+    vl__drive_init(w, s->gamma, s->frequency_Hz);
     set_laws(w);
     w->kernel = -1; /* chosen by forces.c on first use */
     vl__rng_seed(w->rng, s->seed);
@@ -1131,11 +1109,11 @@ vl_code vl_world_set_param(vl_world *w, vl_param p, double v)
     switch (p) {
     case VL_PARAM_GAMMA:
         if (v < 0.0 || v > 1e3) return VL_ERR_INPUT;
-        set_drive(w, v, w->param[VL_PARAM_FREQUENCY]);
+        vl__drive_set(w, v, w->param[VL_PARAM_FREQUENCY]);
         return VL_OK;
     case VL_PARAM_FREQUENCY:
         if (v <= 0.0 || v > 1e6) return VL_ERR_INPUT;
-        set_drive(w, w->param[VL_PARAM_GAMMA], v);
+        vl__drive_set(w, w->param[VL_PARAM_GAMMA], v);
         return VL_OK;
     case VL_PARAM_FRICTION:
     case VL_PARAM_FRICTION_WALL:
@@ -1241,8 +1219,7 @@ uint64_t vl_world_hash(const vl_world *w)
     h = vl_hash_bytes(h, &w->step, sizeof w->step);
     h = vl_hash_bytes(h, w->rng, sizeof w->rng);
     h = vl_hash_bytes(h, w->param, sizeof w->param);
-    h = vl_hash_bytes(h, &w->phase0, sizeof w->phase0);
-    h = vl_hash_bytes(h, &w->phase_step0, sizeof w->phase_step0);
+    h = vl_hash_bytes(h, &w->drive, sizeof w->drive);
     const double *arr[] = { a->x, a->y, a->z, a->vx, a->vy, a->vz, a->wx, a->wy, a->wz };
     for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++)
         h = vl_hash_bytes(h, arr[k], n * sizeof(double));
