@@ -300,8 +300,11 @@ vl_code vl_world_snapshot(const vl_world *w, void *buf, size_t len);
  * layout or scene. */
 vl_code vl_world_restore(vl_world *w, const void *buf, size_t len, vl_status *st);
 
-/* Sets one particle's state (for tests and scripted set-ups); the
- * neighbour list is rebuilt before the next step. id is the stable id. */
+/* Sets one particle's state at the current step (for tests and scripted
+ * set-ups); id is the stable id. Its contacts start afresh; no force pass
+ * runs again at this step (the spheres keep this step's forces, the set
+ * one has gravity and drag alone), the next step's sees the new state
+ * after a rebuild of the neighbour list. */
 vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double pos_m[3],
                               const double vel_m_s[3], const double spin_rad_s[3]);
 

@@ -1180,15 +1180,30 @@ vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double p[3], const
             a->wy[i] = canonical_zero(om[1]);
             a->wz[i] = canonical_zero(om[2]);
         }
-        if (a->plate_xi) {
+        if (a->plate_xi) { /* its contacts start afresh */
             memset(&a->plate_xi[6 * i], 0, 6 * sizeof(double));
             a->plate_touch[i] = 0;
+            for (size_t q = 0; q < w->n_pairs; q++)
+                if (a->pair_i[q] == i || a->pair_j[q] == i) {
+                    memset(&a->pair_xi[3 * q], 0, 3 * sizeof(double));
+                    a->pair_flags[q] &= (uint8_t)~VL_PAIR_TOUCH;
+                }
         }
-        /* every sphere: gravity alone, and predictions formed by the next kick */
-        memset(a->contact_mark, VL_MARK_FORCES, w->n);
-        vl__forces_reset(w, 0, w->n);
-        vl__rebuild(w);
-        return vl__forces(w);
+        /* No second force pass at this step: it would advance every spring
+         * again. This step's forces stand; the sphere's own are gravity and
+         * drag alone, as for a sphere the pass finds touching nothing (and
+         * its prediction is formed by the next kick); the next step's pass,
+         * after a rebuild, sees the new state. */
+        a->contact_mark[i] |= VL_MARK_FORCES;
+        vl__forces_reset(w, i, i + 1);
+        const double drag = w->param[VL_PARAM_DRAG_FORCE];
+        if (drag != 0.0 && a->species[i] == 0 &&
+            (int64_t)(a->id[i] - w->drag_id_base) < w->scene.measure.drag_count) {
+            a->fx[i] += drag;
+            a->contact_mark[i] = VL_MARK_FORCES;
+        }
+        w->need_rebuild = true;
+        return VL_OK;
     }
     return VL_ERR_INPUT;
 }
