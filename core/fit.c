@@ -1,0 +1,48 @@
+/* fit.c -- the depletion fit's weighted least squares (GSL), apart from
+ * observe.c so that the core without this file and preset.c (libinih)
+ * builds and steps with libc alone (make replay-check: musl, aarch64). */
+#include "internal.h"
+
+#include <gsl/gsl_fit.h>
+#include <math.h>
+
+#define VL_OBS_FIT_REWEIGHT 2 /* refits with weights from the fitted curve */
+
+vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err, size_t n,
+                          double rl, double rs, int *points, double *c1, double *c1_err,
+                          double *chi2_dof)
+{
+    double x[VL_OBS_FIT_MAX_POINTS], y[VL_OBS_FIT_MAX_POINTS], wt[VL_OBS_FIT_MAX_POINTS];
+    size_t m = 0;
+    const double lo = 2.0 * rl, hi = 2.0 * rl + 2.0 * rs;
+    for (size_t k = 0; k < n && m < VL_OBS_FIT_MAX_POINTS; k++) {
+        if (!(r[k] > lo && r[k] < hi)) continue;
+        if (!(G[k] > 0.0) || !(G_err[k] > 0.0) || !isfinite(G_err[k])) continue;
+        x[m] = vl_obs_overlap_volume(r[k], rl, rs);
+        y[m] = log(G[k]);
+        double sy = G_err[k] / G[k]; /* error of ln G */
+        wt[m] = 1.0 / (sy * sy);
+        m++;
+    }
+    *points = (int)m;
+    *c1 = *c1_err = *chi2_dof = NAN;
+    if (m < 2) return VL_ERR_INPUT;
+    double cov, sumsq;
+    if (gsl_fit_wmul(x, 1, wt, 1, y, 1, m, c1, &cov, &sumsq) != 0) return VL_ERR_NUMERIC;
+    /* the error of ln G is err/G of the true G: weights from the measured G
+     * favour bins that fluctuated up and bias the slope, so refit with
+     * weights from the fitted curve */
+    for (int it = 0; it < VL_OBS_FIT_REWEIGHT; it++) {
+        size_t j = 0;
+        for (size_t k = 0; k < n && j < m; k++) {
+            if (!(r[k] > lo && r[k] < hi)) continue;
+            if (!(G[k] > 0.0) || !(G_err[k] > 0.0) || !isfinite(G_err[k])) continue;
+            double sy = G_err[k] / exp(*c1 * x[j]);
+            wt[j++] = 1.0 / (sy * sy);
+        }
+        if (gsl_fit_wmul(x, 1, wt, 1, y, 1, m, c1, &cov, &sumsq) != 0) return VL_ERR_NUMERIC;
+    }
+    *c1_err = sqrt(cov);
+    *chi2_dof = sumsq / (double)(m - 1);
+    return VL_OK;
+}
