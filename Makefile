@@ -48,7 +48,7 @@ BENCH_SRC := $(wildcard tests/bench/*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
 
-.PHONY: all deps lib run test check sanitize validate bench bench-accuracy stress figures fuzz install clean
+.PHONY: all deps lib run test check sanitize validate bench bench-accuracy stress figures fuzz install clean replay-check
 
 all: deps
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS)
@@ -88,6 +88,36 @@ $(BUILD)/bench/%: tests/bench/%.c $(LIB)
 
 run: all
 	$(BUILD)/vlayer presets/default.ini
+
+# Replay across builds (docs/replay.md). vlayer-replay is the core without
+# preset.c (libinih) and fit.c (GSL) and a driver that builds its scenes in C,
+# so it needs libc alone; --gc-sections drops the two readers' callers it
+# never calls (vl_record_open, vl_obs_get_depletion). No OpenMP: one thread.
+# vlayer-record, of the whole core, writes the recordings it replays.
+REPLAY_SRC   := $(filter-out core/preset.c core/fit.c,$(CORE_SRC)) tests/replay/replay.c
+REPLAY_LABEL ?= $(CC) $(OPT)
+REPLAY_FLAGS  = -std=gnu11 $(OPT) -ffp-contract=off -fno-fast-math -ffunction-sections \
+                -fdata-sections -Wall -Wextra -Wno-unused-parameter -Wno-unknown-pragmas -Icore \
+                -Wno-unused-variable \
+                $(CFLAGS)
+
+$(BUILD)/vlayer-replay: $(REPLAY_SRC) $(wildcard core/*.h) tests/replay/scenes.h
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(REPLAY_FLAGS) -DVL_REPLAY_BUILD='"$(REPLAY_LABEL)"' $(REPLAY_SRC) -o $@ \
+	  -Wl,--gc-sections $(LDFLAGS) -lm
+
+$(BUILD)/vlayer-record: tests/replay/record.c tests/replay/scenes.h $(LIB)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(VL_CFLAGS) $< $(LIB) -o $@ $(LDFLAGS) $(VL_LIBS)
+
+# Records with vlayer-record, replays with vlayer-replay built by gcc -O0,
+# -O2, -O3, clang -O2, musl-gcc and gcc for aarch64 (run under qemu-user),
+# and with vlayer-headless --replay; prints the matrix.
+replay-check: deps
+	$(Q)sh .ci/install-deps clang musl aarch64
+	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/vlayer-headless $(BUILD)/vlayer-record
+	$(Q)BUILD=$(BUILD) MAKE="$(MAKE)" sh tests/replay/check.sh
 
 # The golden-hash test is also built at -O0 and -O2: the hash must not depend
 # on the optimisation level (the default is -O3).

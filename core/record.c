@@ -112,8 +112,11 @@ static vl_code header_field(vl_record_reader *r, const char *key, char *value, s
     return VL_OK;
 }
 
-vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, vl_scene *scene,
-                       char *msg, size_t msg_len)
+/* The header up to and over the scene's INI text, which starts at byte
+ * *start on line *first. */
+static vl_code read_header(vl_record_reader *r, const char *text, const char *name, uint64_t *seed_out,
+                           uint64_t *scene_hash_out, size_t *start_out, int *first_out, char *msg,
+                           size_t msg_len)
 {
     memset(r, 0, sizeof *r);
     r->text = text ? text : "";
@@ -178,6 +181,21 @@ vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, 
         r->pos += n + (t[n] == '\n');
         r->line++;
     }
+    *seed_out = seed;
+    *scene_hash_out = scene_hash;
+    *start_out = start;
+    *first_out = first;
+    return VL_OK;
+}
+
+vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, vl_scene *scene,
+                       char *msg, size_t msg_len)
+{
+    uint64_t seed, scene_hash;
+    size_t start;
+    int first;
+    vl_code hc = read_header(r, text, name, &seed, &scene_hash, &start, &first, msg, msg_len);
+    if (hc != VL_OK) return hc;
     vl_scene s = vl_scene_default();
     vl_code c = vl__preset_apply_n(&s, r->text + start, r->pos - start, first, r->name, msg,
                                    msg_len);
@@ -198,6 +216,28 @@ vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, 
         return VL_ERR_INPUT;
     }
     if (scene) *scene = s;
+    return VL_OK;
+}
+
+vl_code vl_record_open_scene(vl_record_reader *r, const char *text, const char *name,
+                             const vl_scene *scene, char *msg, size_t msg_len)
+{
+    uint64_t seed, scene_hash;
+    size_t start;
+    int first;
+    vl_code hc = read_header(r, text, name, &seed, &scene_hash, &start, &first, msg, msg_len);
+    if (hc != VL_OK) return hc;
+    char why[VL_MSG_LEN];
+    if (vl_scene_check(scene, why, sizeof why) != VL_OK) {
+        vl__set_msg(msg, msg_len, "%s: the given scene is invalid: %s", r->name, why);
+        return VL_ERR_INPUT;
+    }
+    if (scene->seed != seed || vl_scene_hash(scene) != scene_hash) {
+        vl__set_msg(msg, msg_len, "%s: recorded scene hash %016" PRIx64 " seed %" PRIu64 ", the given "
+                "scene hashes to %016" PRIx64 " seed %" PRIu64, r->name, scene_hash, seed,
+                vl_scene_hash(scene), scene->seed);
+        return VL_ERR_INPUT;
+    }
     return VL_OK;
 }
 

@@ -550,6 +550,11 @@ typedef struct vl_record_reader {
  * scene; the message says "name:line: why". */
 vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, vl_scene *scene,
                        char *msg, size_t msg_len);
+/* The same header, for a reader that builds the scene itself (without the
+ * INI reader, which needs libinih): skips the INI text and checks the
+ * header's seed and scene_hash against *scene. */
+vl_code vl_record_open_scene(vl_record_reader *r, const char *text, const char *name,
+                             const vl_scene *scene, char *msg, size_t msg_len);
 /* The next event. VL_ERR_INPUT with "name:line: why" for a malformed line,
  * steps out of order, or text ending without an end line. */
 vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_t msg_len);
