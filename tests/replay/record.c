@@ -33,24 +33,9 @@ int main(int argc, char **argv)
     }
     if (vl_record_write_header(&s, r->hash_every, line, sizeof line) >= sizeof line) return 3;
     fputs(line, stdout);
-    int next = 0;
-    for (uint64_t n = 0;; n++) {
-        while (next < r->n_changes && r->change[next].step == n) {
-            const replay_change *c = &r->change[next++];
-            if (vl_world_set_param(w, c->param, c->value) != VL_OK) return 3;
-            vl_record_event e = { VL_RECORD_PARAM, n, c->param, c->value, 0 };
-            event(&e);
-        }
-        if (n == r->steps || n % r->hash_every == 0) {
-            vl_record_event e = { n == r->steps ? VL_RECORD_END : VL_RECORD_HASH, n, 0, 0.0,
-                                  vl_world_hash(w) };
-            event(&e);
-        }
-        if (n == r->steps) break;
-        if (vl_world_step(w, 1) != VL_OK) {
-            fprintf(stderr, "vlayer-record: %s\n", vl_world_status(w)->message);
-            return 3;
-        }
+    if (replay_run(r, w, event) != VL_OK) {
+        fprintf(stderr, "vlayer-record: %s\n", vl_world_status(w)->message);
+        return 3;
     }
     free(mem);
     return 0;

@@ -2,7 +2,9 @@
  * hash in it. Builds with libc alone: the core without preset.c (libinih)
  * and fit.c (GSL), the scene built in C and checked against the header's
  * scene hash. Usage: vlayer-replay SCENE FILE; prints one line, exit 0
- * when every hash matched, 3 at the first that differs, 2 on bad input. */
+ * when every hash matched, 3 at the first that differs, 2 on bad input.
+ * vlayer-replay --run SCENE prints the events of a recording of the scene
+ * without the header (what vlayer-record writes after it), from this build. */
 #include "scenes.h"
 
 #include <inttypes.h>
@@ -28,12 +30,42 @@ static char *read_all(const char *path)
     return t;
 }
 
+static void print_event(const vl_record_event *e)
+{
+    char line[256];
+    vl_record_write_event(e, line, sizeof line);
+    fputs(line, stdout);
+}
+
+static vl_world *world_of(const vl_scene *s, void **mem, size_t *bytes)
+{
+    *bytes = vl_world_size(s);
+    *mem = aligned_alloc(VL_WORLD_ALIGN, (*bytes + VL_WORLD_ALIGN - 1) / VL_WORLD_ALIGN * VL_WORLD_ALIGN);
+    vl_status st;
+    vl_world *w = *mem ? vl_world_init(*mem, *bytes, s, &st) : NULL;
+    if (!w) fprintf(stderr, "vlayer-replay: %s\n", *mem ? st.message : "out of memory");
+    return w;
+}
+
 int main(int argc, char **argv)
 {
-    const replay_scene *r = argc == 3 ? replay_find(argv[1]) : NULL;
+    const int run = argc == 3 && !strcmp(argv[1], "--run");
+    const replay_scene *r = argc == 3 ? replay_find(argv[run ? 2 : 1]) : NULL;
     if (!r) {
-        fprintf(stderr, "usage: vlayer-replay SCENE FILE (SCENE: layer, dense or short)\n");
+        fprintf(stderr, "usage: vlayer-replay SCENE FILE | --run SCENE (SCENE: layer, dense or "
+                        "short)\n");
         return 2;
+    }
+    if (run) {
+        vl_scene s = replay_scene_of(r);
+        void *mem;
+        size_t bytes;
+        vl_world *w = world_of(&s, &mem, &bytes);
+        if (!w) return 2;
+        vl_code c = replay_run(r, w, print_event);
+        if (c != VL_OK) fprintf(stderr, "vlayer-replay: %s\n", vl_world_status(w)->message);
+        free(mem);
+        return c == VL_OK ? 0 : 3;
     }
     char *text = read_all(argv[2]);
     if (!text) {
@@ -47,14 +79,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "vlayer-replay: %s\n", msg);
         return 2;
     }
-    size_t bytes = vl_world_size(&s);
-    void *mem = aligned_alloc(VL_WORLD_ALIGN, (bytes + VL_WORLD_ALIGN - 1) / VL_WORLD_ALIGN * VL_WORLD_ALIGN);
+    void *mem;
+    size_t bytes;
+    vl_world *w = world_of(&s, &mem, &bytes);
+    if (!w) return 2;
     vl_status st;
-    vl_world *w = mem ? vl_world_init(mem, bytes, &s, &st) : NULL;
-    if (!w) {
-        fprintf(stderr, "vlayer-replay: %s\n", mem ? st.message : "out of memory");
-        return 2;
-    }
     uint64_t checked = 0;
     for (;;) {
         vl_record_event e;

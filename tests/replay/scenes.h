@@ -77,4 +77,30 @@ static inline vl_scene replay_scene_of(const replay_scene *r)
     return s;
 }
 
+/* Runs scene r in w from step 0: the live changes at their steps, a hash
+ * every hash_every steps and the end, each handed to emit in the order of a
+ * recording. Returns the step's code (VL_OK at the end). */
+static inline vl_code replay_run(const replay_scene *r, vl_world *w,
+                                 void (*emit)(const vl_record_event *e))
+{
+    int next = 0;
+    for (uint64_t n = 0;; n++) {
+        while (next < r->n_changes && r->change[next].step == n) {
+            const replay_change *c = &r->change[next++];
+            vl_code pc = vl_world_set_param(w, c->param, c->value);
+            if (pc != VL_OK) return pc;
+            vl_record_event e = { VL_RECORD_PARAM, n, c->param, c->value, 0 };
+            emit(&e);
+        }
+        if (n == r->steps || n % r->hash_every == 0) {
+            vl_record_event e = { n == r->steps ? VL_RECORD_END : VL_RECORD_HASH, n, 0, 0.0,
+                                  vl_world_hash(w) };
+            emit(&e);
+        }
+        if (n == r->steps) return VL_OK;
+        vl_code c = vl_world_step(w, 1);
+        if (c != VL_OK) return c;
+    }
+}
+
 #endif
