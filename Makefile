@@ -6,6 +6,8 @@
 #   make bench      throughput, side by side with LAMMPS when installed
 #   make bench-accuracy   run time against error (docs/bench/accuracy.tsv, PNGs)
 #   make stress     the stability stress map (docs/bench/stress.tsv)
+#   make replay-check   recordings replayed by gcc, clang, musl and aarch64
+#                   builds (docs/replay.md)
 #   make install    PREFIX=/usr/local DESTDIR=
 # Missing Debian packages are installed first (.ci/install-deps). V=1 for
 # full command lines. CFLAGS from the command line are appended to, not replaced.

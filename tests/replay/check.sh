@@ -33,18 +33,18 @@ for s in $SCENES; do
 done
 
 echo "== replaying"
-printf '   %-34s %-6s %s\n' "build" "scene" "result"
+printf '   %-40s %-6s %s\n' "build" "scene" "result"
 echo "$BUILDS" | while IFS='|' read -r name cc opt ld runner; do
   label="$cc $opt $(libc_of "$name") $(arch_of "$name")"
   if ! command -v "$cc" >/dev/null 2>&1; then
-    printf '   %-34s %-6s %s\n' "$label" "-" "NOT BUILT: $cc not installed (sh .ci/install-deps clang musl aarch64)"
+    printf '   %-40s %-6s %s\n' "$label" "-" "NOT BUILT: $cc not installed (sh .ci/install-deps clang musl aarch64)"
     echo fail >>"$out/failed"
     continue
   fi
   dir=$BUILD/replay-$name
   if ! $MAKE --no-print-directory -s BUILD="$dir" CC="$cc" OPT="$opt" LDFLAGS="$ld" \
        REPLAY_LABEL="$label" "$dir/vlayer-replay" >"$dir.log" 2>&1; then
-    printf '   %-34s %-6s %s\n' "$label" "-" "BUILD FAILED (see $dir.log)"
+    printf '   %-40s %-6s %s\n' "$label" "-" "BUILD FAILED (see $dir.log)"
     echo fail >>"$out/failed"
     continue
   fi
@@ -64,7 +64,7 @@ for s in $SCENES; do
   rc=$?
   n=$(echo "$final" | sed -n 's/^replay matched \([0-9]*\) hashes.*/\1/p')
   h=$(echo "$final" | sed -n 's/^final_hash //p')
-  printf '   %-34s %-6s %s\n' "vlayer-headless --replay (INI)" "$s" \
+  printf '   %-40s %-6s %s\n' "vlayer-headless --replay (INI)" "$s" \
     "$([ "$rc" = 0 ] && echo "${n} hashes equal, final $h" || echo "FAILED: $final")"
   [ "$rc" = 0 ] || echo fail >>"$out/failed"
 done

@@ -110,7 +110,7 @@ int main(int argc, char **argv)
         } else {
             const uint64_t h = vl_world_hash(w);
             if (h != e.hash) {
-                printf("%-34s %-6s DIFFERS at step %" PRIu64 ": recorded %016" PRIx64
+                printf("%-40s %-6s DIFFERS at step %" PRIu64 ": recorded %016" PRIx64
                        ", replayed %016" PRIx64 " (%" PRIu64 " equal before)\n",
                        VL_REPLAY_BUILD, r->name, e.step, e.hash, h, checked);
                 return 3;
@@ -119,7 +119,7 @@ int main(int argc, char **argv)
             if (e.kind == VL_RECORD_END) break;
         }
     }
-    printf("%-34s %-6s %3" PRIu64 " hashes equal, final %016" PRIx64 " at step %" PRIu64 "\n",
+    printf("%-40s %-6s %3" PRIu64 " hashes equal, final %016" PRIx64 " at step %" PRIu64 "\n",
            VL_REPLAY_BUILD, r->name, checked, vl_world_hash(w), vl_world_steps(w));
     free(mem);
     free(text);
