@@ -244,8 +244,8 @@ const vl_status *vl_world_status(const vl_world *w);
 
 /* Live parameters: take effect at the next step boundary. */
 typedef enum vl_param {
-    VL_PARAM_GAMMA = 0,      /* [1] */
-    VL_PARAM_FREQUENCY,      /* [Hz] (drive phase kept continuous) */
+    VL_PARAM_GAMMA = 0,      /* [1] } the plates' position and velocity stay continuous: */
+    VL_PARAM_FREQUENCY,      /* [Hz] } the change settles over one period (docs/replay.md) */
     VL_PARAM_FRICTION,       /* [1] sphere-sphere mu */
     VL_PARAM_FRICTION_WALL,  /* [1] sphere-plate mu */
     VL_PARAM_DRAG_FORCE,     /* [N] */
