@@ -3,7 +3,8 @@
 # tests/replay/scenes.h with $BUILD/vlayer-record (the whole core, gcc -O3
 # with OpenMP), then replays every recording with vlayer-replay built by each
 # compiler, level, libc and CPU below, and with $BUILD/vlayer-headless
-# --replay (which reads the recording's INI text). Prints the matrix; exits
+# --replay on one and two threads (which reads the recording's INI text
+# through libinih). Prints the matrix; exits
 # 1 when a build is missing or any hash differs.
 #   BUILD=<build dir> MAKE=make sh tests/replay/check.sh [SCENE...]
 set -u
@@ -59,14 +60,16 @@ echo "$BUILDS" | while IFS='|' read -r name cc opt ld runner; do
     [ "$rc" = 0 ] || echo fail >>"$out/failed"
   done
 done
-for s in $SCENES; do
-  final=$("$BUILD/vlayer-headless" --replay "$out/$s.rec" 2>&1)
-  rc=$?
-  n=$(echo "$final" | sed -n 's/^replay matched \([0-9]*\) hashes.*/\1/p')
-  h=$(echo "$final" | sed -n 's/^final_hash //p')
-  printf '   %-40s %-6s %s\n' "vlayer-headless --replay (INI)" "$s" \
-    "$([ "$rc" = 0 ] && echo "${n} hashes equal, final $h" || echo "FAILED: $final")"
-  [ "$rc" = 0 ] || echo fail >>"$out/failed"
+for threads in 1 2; do
+  for s in $SCENES; do
+    final=$("$BUILD/vlayer-headless" --replay "$out/$s.rec" --threads "$threads" 2>&1)
+    rc=$?
+    n=$(echo "$final" | sed -n 's/^replay matched \([0-9]*\) hashes.*/\1/p')
+    h=$(echo "$final" | sed -n 's/^final_hash //p')
+    printf '   %-40s %-6s %s\n' "vlayer-headless --replay, $threads thread(s)" "$s" \
+      "$([ "$rc" = 0 ] && echo "${n} hashes equal, final $h" || echo "FAILED: $final")"
+    [ "$rc" = 0 ] || echo fail >>"$out/failed"
+  done
 done
 if [ -e "$out/failed" ]; then
   rm -f "$out/failed"
