@@ -22,7 +22,7 @@
  * at the edges: at most 1 ulp apart (docs/replay.md gives the numbers).
  *
  * Argument reduction: x - n pi/2 in three stages of 33-bit pieces of pi/2
- * (Cody and Waite), each product n * piece exact for |n| < 2^20, so the
+ * (Cody and Waite), each product n * piece exact for |n| <= 2^20, so the
  * reduced argument is right to about 2^-118 relative to x, which covers
  * every double up to 2^20 pi/2 (VL_MATH_TRIG_MAX); beyond it NaN. The drive
  * passes |x| <= pi (its phase is reduced exactly in turns, vl_math_turns),
@@ -106,7 +106,7 @@ static const double C1 = 0x1.555555555554cp-5, C2 = -0x1.6c16c16c15177p-10,
                     C5 = 0x1.1ee9ebdb4b1c4p-29, C6 = -0x1.8fae9be8838d4p-37;
 
 /* 2/pi, and pi/2 as PIO2_1 + PIO2_2 + PIO2_3 + PIO2_3T: the first three with
- * 33 significant bits (so n * piece is exact for |n| < 2^20), each T the
+ * 33 significant bits (so n * piece is exact for |n| <= 2^20), each T the
  * rest of pi/2 after the pieces before it */
 static const double INV_PIO2 = 0x1.45f306dc9c883p-1;
 static const double PIO2_1 = 0x1.921fb544p+0, PIO2_1T = 0x1.0b4611a626331p-34;
@@ -146,7 +146,7 @@ static int reduce_pio2(double x, double *y0, double *y1)
 {
     const double fn = vl_math_rint(x * INV_PIO2);
     const int n = (int)fn;
-    double r = x - fn * PIO2_1; /* exact: fn * PIO2_1 is, and r is near x's ulp grid */
+    double r = x - fn * PIO2_1; /* exact: fn * PIO2_1 is, and x is within a factor 2 of it */
     double w = fn * PIO2_1T;
     double y = r - w;
     const int ex = exponent_of(x);
