@@ -4,6 +4,7 @@
 #define VL_INTERNAL_H
 
 #include "vlayer.h"
+#include "drive.h"
 
 #include <stdbool.h>
 
@@ -157,13 +158,8 @@ struct vl_world {
                                    plate test, as if every sphere were marked, and every
                                    listed partner's periodic shift found on its own */
 
-    /* drive: phase = phase0 + omega (step - step0) dt keeps t = n dt exact
-     * and the plate continuous when the frequency changes */
     double param[VL_PARAM_COUNT];
-    double omega;               /* [rad/s] */
-    double amplitude;           /* [m] */
-    double phase0;              /* [rad] */
-    uint64_t phase_step0;
+    vl_drive drive;             /* the plates' motion (drive.c) */
 
     /* state */
     uint64_t step;
@@ -220,10 +216,12 @@ void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other
                  const char *quantity, double value, double limit);
 vl_status vl__status_of(vl_code code, const char *fmt, const char *arg);
 
-/* drive.c: the plates' offset and speed at a step [m, m/s]; the drive set
- * to gamma and freq [Hz] with the plate's phase continuous. */
+/* drive.c: the bottom plate at any step [m, m/s] (the step before the last
+ * change, or before 0, too); the drive of (gamma, freq) from w->step, at
+ * init and at a change (continuous position and velocity). */
 void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bottom);
-void vl__drive_set(vl_world *w, double gamma, double freq);
+void vl__drive_init(vl_world *w, double gamma, double freq_Hz);
+void vl__drive_set(vl_world *w, double gamma, double freq_Hz);
 
 /* place.c: every sphere placed (positions, radius, species), or
  * VL_ERR_PLACEMENT in *st. */

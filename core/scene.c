@@ -1,6 +1,7 @@
 /* scene.c -- scene defaults, validation (the ranges of the key table in
  * keys.c, then the rules between fields) and the contact laws derived from it. */
 #include "keys.h"
+#include "elementary.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -134,7 +135,7 @@ vl_contact_law vl_scene_contact_law(const vl_scene *s, int a, int b)
         double mb = s->species[b].density_kg_m3 * vl_sphere_volume(s->species[b].radius_m);
         law.m_eff_kg = ma * mb / (ma + mb);
     }
-    double ln_e = log(e);
+    double ln_e = vl_math_log(e); /* our own: the same constants with any libm */
     if (s->stiffness_N_m > 0.0) {
         /* one k_n; damping from e: beta = c w0 / sqrt(1 + c^2), c = -ln e / pi */
         double c = -ln_e / M_PI;

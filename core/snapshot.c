@@ -15,8 +15,7 @@ uint64_t vl_world_hash(const vl_world *w)
     h = vl_hash_bytes(h, &w->step, sizeof w->step);
     h = vl_hash_bytes(h, w->rng, sizeof w->rng);
     h = vl_hash_bytes(h, w->param, sizeof w->param);
-    h = vl_hash_bytes(h, &w->phase0, sizeof w->phase0);
-    h = vl_hash_bytes(h, &w->phase_step0, sizeof w->phase_step0);
+    h = vl_hash_bytes(h, &w->drive, sizeof w->drive);
     const double *arr[] = { a->x, a->y, a->z, a->vx, a->vy, a->vz, a->wx, a->wy, a->wz };
     for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++)
         h = vl_hash_bytes(h, arr[k], n * sizeof(double));

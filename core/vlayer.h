@@ -48,7 +48,7 @@ extern "C" {
 #define VL_VERSION "0.1.0"
 /* Bumped whenever the world memory layout, the snapshot format or what the
  * state hash covers changes (recordings carry hashes). */
-#define VL_LAYOUT_VERSION 8u
+#define VL_LAYOUT_VERSION 9u
 
 /* The compiler flags that decide the core's arithmetic, as the core was
  * built (same binary, scene and seed give the same bits; other flags may not). */
@@ -264,8 +264,8 @@ const vl_status *vl_world_status(const vl_world *w);
 
 /* Live parameters: take effect at the next step boundary. */
 typedef enum vl_param {
-    VL_PARAM_GAMMA = 0,      /* [1] */
-    VL_PARAM_FREQUENCY,      /* [Hz] (drive phase kept continuous) */
+    VL_PARAM_GAMMA = 0,      /* [1] } the plates' position and velocity stay continuous: */
+    VL_PARAM_FREQUENCY,      /* [Hz] } the change settles over one period (docs/replay.md) */
     VL_PARAM_FRICTION,       /* [1] sphere-sphere mu */
     VL_PARAM_FRICTION_WALL,  /* [1] sphere-plate mu */
     VL_PARAM_DRAG_FORCE,     /* [N] */
@@ -320,8 +320,11 @@ vl_code vl_world_snapshot(const vl_world *w, void *buf, size_t len);
  * layout or scene. */
 vl_code vl_world_restore(vl_world *w, const void *buf, size_t len, vl_status *st);
 
-/* Sets one particle's state (for tests and scripted set-ups); the
- * neighbour list is rebuilt before the next step. id is the stable id. */
+/* Sets one particle's state at the current step (for tests and scripted
+ * set-ups); id is the stable id. Its contacts start afresh; no force pass
+ * runs again at this step (the spheres keep this step's forces, the set
+ * one has gravity and drag alone), the next step's sees the new state
+ * after a rebuild of the neighbour list. */
 vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double pos_m[3],
                               const double vel_m_s[3], const double spin_rad_s[3]);
 
@@ -508,7 +511,7 @@ size_t vl_obs_get_series(const vl_world *w, vl_obs_col col, double *out, size_t 
  *
  *     vlayer-recording 1               VL_RECORD_FORMAT
  *     version 0.1.0                    VL_VERSION
- *     layout 8                         VL_LAYOUT_VERSION
+ *     layout 9                         VL_LAYOUT_VERSION
  *     seed 42
  *     scene_hash 0123456789abcdef      vl_scene_hash of the scene below
  *     hash_every 1000                  K (0: hashes only where written)
@@ -567,6 +570,11 @@ typedef struct vl_record_reader {
  * scene; the message says "name:line: why". */
 vl_code vl_record_open(vl_record_reader *r, const char *text, const char *name, vl_scene *scene,
                        char *msg, size_t msg_len);
+/* The same header, for a reader that builds the scene itself (without the
+ * INI reader, which needs libinih): skips the INI text and checks the
+ * header's seed and scene_hash against *scene. */
+vl_code vl_record_open_scene(vl_record_reader *r, const char *text, const char *name,
+                             const vl_scene *scene, char *msg, size_t msg_len);
 /* The next event. VL_ERR_INPUT with "name:line: why" for a malformed line,
  * steps out of order, or text ending without an end line. */
 vl_code vl_record_next(vl_record_reader *r, vl_record_event *e, char *msg, size_t msg_len);
