@@ -3,6 +3,7 @@
 #define VL_HEADLESS_H
 
 #include "vlayer.h"
+#include "output.h"
 
 #include <stdio.h>
 
@@ -67,5 +68,75 @@ vl_code hl_ckpt_parse(const void *buf, size_t len, hl_ckpt *out, char *msg, size
 /* Writes a checkpoint to an open stream; 0 on success. */
 int hl_ckpt_write(FILE *f, const vl_world *w, uint64_t target_step, const char *scene_text,
                   size_t scene_len, const char *thermo, size_t thermo_len, void *snap_buf);
+
+/* ------------------------------------------------------- command line */
+
+#define HL_MAX_SETS 256
+#define HL_SCENE_TEXT_MAX 16384 /* bytes of INI text vl_preset_write may need */
+
+typedef struct hl_args {
+    const char *preset;
+    const char *sets[HL_MAX_SETS];
+    int n_sets;
+    int have_seed;
+    uint64_t seed;
+    int n_lengths;            /* how many of --steps/--cycles/--duration */
+    uint64_t steps;
+    double cycles, duration_s;
+    const char *out;
+    int threads;              /* 0: not given */
+    const char *resume;
+    const char *replay;
+    uint64_t hash_every;
+    int force, quiet;
+} hl_args;
+
+/* "vlayer-headless: " and the message on stderr; returns code. */
+int hl_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void hl_usage(FILE *f);
+/* Parses and cross-checks the options (--help exits); 0 or an exit code. */
+int hl_parse_args(int argc, char **argv, hl_args *a);
+
+/* ---------------------------------------------------------------- scene */
+
+/* Reads the preset NAME (a path, or presets/NAME[.ini]); its path in path. */
+char *hl_read_preset(const char *name, char *path, size_t path_len, size_t *len, char *msg);
+/* A vl_scene_check message, prefixed with the --set or file:line it is about. */
+int hl_scene_error(const hl_args *a, const char *path, const char *text, const char *why);
+/* Steps of the run: the command line's length, else the scene's. */
+int hl_run_steps(const hl_args *a, const vl_scene *s, uint64_t *steps);
+/* First differing "key = value" between two scene texts, threads ignored. */
+void hl_scene_diff(const char *a, size_t alen, const char *b, char *out, size_t out_len);
+
+/* -------------------------------------------------------------- the run */
+
+typedef struct hl_run {
+    hl_args a;
+    char preset_path[4096];
+    char *preset_text;
+    char preset_name[256];    /* base name without .ini */
+    vl_scene scene;
+    char scene_text[HL_SCENE_TEXT_MAX];
+    size_t scene_len;
+    uint64_t target;          /* last step */
+    uint64_t thermo_every;    /* [steps] */
+    vl_world *w;
+    void *mem;
+    void *snap;               /* snapshot scratch */
+    char out_dir[4096];
+    hl_text thermo;           /* thermo rows so far (also kept in checkpoints) */
+    hl_text record;           /* record.txt (--hash-every) */
+    uint64_t start_step;
+    uint64_t start_rebuilds;  /* the neighbour list's, when this process began */
+    const char *resumed_from;
+} hl_run;
+
+double hl_now_s(void); /* monotonic clock [s] */
+/* The world of r->scene and its snapshot scratch; 0 or an exit code. */
+int hl_alloc_world(hl_run *r);
+/* The whole run of r->a; returns the exit status (HL_EXIT_*). */
+int hl_run_main(hl_run *r);
+/* --replay r->a.replay; returns the exit status. */
+int hl_replay_main(hl_run *r);
 
 #endif
