@@ -42,6 +42,7 @@ CORE_OBJ  := $(CORE_SRC:%.c=$(BUILD)/%.o)
 LIB       := $(BUILD)/libvlayer.a
 TUI_SRC   := $(wildcard tui/*.c)
 HL_SRC    := $(wildcard headless/*.c)
+FRONT_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(wildcard front/*.c))
 TEST_SRC  := $(wildcard tests/test_*.c)
 TEST_BIN  := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 BENCH_SRC := $(wildcard tests/bench/*.c)
@@ -69,11 +70,22 @@ $(LIB): $(CORE_OBJ)
 	@$(if $(Q),echo "  AR      $@")
 	$(Q)rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/vlayer: $(TUI_SRC:%.c=$(BUILD)/%.o) $(LIB)
+# front/: what both fronts share (preset lookup, scene set-up, the XYZ frame);
+# the installed data directory is compiled in, so an installed binary finds
+# its presets from any directory. prefix.txt changes only with PREFIX.
+$(BUILD)/tui/%.o $(BUILD)/headless/%.o $(BUILD)/front/%.o: VL_CFLAGS += -Ifront
+$(BUILD)/front/files.o: VL_CFLAGS += -DVL_DATADIR='"$(PREFIX)/share/vlayer"'
+$(BUILD)/front/files.o: $(BUILD)/front/prefix.txt
+$(BUILD)/front/prefix.txt: FORCE
+	@mkdir -p $(dir $@)
+	@echo '$(PREFIX)' | cmp -s - $@ || echo '$(PREFIX)' >$@
+FORCE:
+
+$(BUILD)/vlayer: $(TUI_SRC:%.c=$(BUILD)/%.o) $(FRONT_OBJ) $(LIB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(VL_CFLAGS) $^ -o $@ $(LDFLAGS) $(CURSES_LIBS) $(VL_LIBS)
 
-$(BUILD)/vlayer-headless: $(HL_SRC:%.c=$(BUILD)/%.o) $(LIB)
+$(BUILD)/vlayer-headless: $(HL_SRC:%.c=$(BUILD)/%.o) $(FRONT_OBJ) $(LIB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(VL_CFLAGS) $^ -o $@ $(LDFLAGS) $(VL_LIBS)
 

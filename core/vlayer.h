@@ -222,6 +222,30 @@ size_t vl_preset_write(const vl_scene *s, char *buf, size_t len);
 /* The keys, one per line "section.key  unit  description", for --help. */
 const char *vl_preset_keys(void);
 
+/* What a front was given for its scene; vl_scene_assemble turns it into one:
+ * defaults, the preset text, the overrides in order, the seed, the threads,
+ * then vl_scene_check. Both fronts build their scenes this way. */
+typedef struct vl_setup {
+    const char *text;         /* preset INI text; NULL: start from *s instead */
+    const char *name;         /* where text came from (a file name), for messages */
+    const char *const *sets;  /* "section.key=value" overrides, applied in order */
+    int n_sets;
+    int have_seed;            /* 1: seed replaces run.seed */
+    uint64_t seed;
+    int threads;              /* > 0: replaces run.threads */
+} vl_setup;
+/* *s changes only on success. A check error names the --set or the
+ * "name:line" the bad value came from. No I/O. */
+vl_code vl_scene_assemble(vl_scene *s, const vl_setup *u, char *msg, size_t msg_len);
+/* The i-th file (from 0) where a preset named `name` is looked for: the name
+ * as given; then, for a name without '/', ./presets, data_dir/presets (e.g.
+ * $VLAYER_DATA) and installed_dir/presets (the installed share/vlayer),
+ * each as NAME.ini and as NAME (NAME.ini only once). NULL or empty
+ * directories are left out. Returns 1 with the path in buf, 0 past the last,
+ * -1 when buf is too short. No I/O: the front tries them in order. */
+int vl_preset_candidate(const char *name, const char *data_dir, const char *installed_dir,
+                        int i, char *buf, size_t len);
+
 /* ------------------------------------------------------------------- world */
 
 typedef struct vl_world vl_world;

@@ -34,10 +34,12 @@ void hl_usage(FILE *f)
             "usage: vlayer-headless PRESET [options]\n"
             "       vlayer-headless [PRESET] --replay FILE [options]\n"
             "\n"
-            "Runs the scene of PRESET (an INI file, or a name in presets/) and writes its\n"
-            "outputs into DIR: manifest.json, thermo.tsv, gr.tsv, vdist.tsv, msd.tsv,\n"
-            "drag.tsv (those measured), final.xyz, checkpoint.bin; record.txt with\n"
-            "--hash-every. The log goes to stdout, progress to stderr.\n"
+            "Runs the scene of PRESET and writes its outputs into DIR: manifest.json,\n"
+            "thermo.tsv, gr.tsv, vdist.tsv, msd.tsv, drag.tsv (those measured), final.xyz,\n"
+            "checkpoint.bin; record.txt with --hash-every, trajectory.xyz with\n"
+            "--dump-every. The log goes to stdout, progress to stderr.\n"
+            "PRESET is a file, or a name looked for in ./presets, $VLAYER_DATA/presets\n"
+            "and %s/presets (.ini may be left out).\n"
             "\n"
             "options:\n"
             "  --set SECTION.KEY=VALUE  override one preset key (repeatable; later wins)\n"
@@ -61,7 +63,7 @@ void hl_usage(FILE *f)
             "--resume DIR/checkpoint.bin and the same arguments).\n"
             "\n"
             "preset keys (SI units; suffixes mm um cm ms us Hz g/cm3 ... accepted):\n%s",
-            vl_preset_keys());
+            vl_front_datadir(), vl_preset_keys());
 }
 
 

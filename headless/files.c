@@ -14,50 +14,7 @@ static void say(char *msg, size_t len, const char *fmt, const char *a, const cha
 char *hl_read_file(const char *path, size_t max_bytes, int text, size_t *len, char *msg,
                    size_t msg_len)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        say(msg, msg_len, "cannot read %s: %s", path, strerror(errno));
-        return NULL;
-    }
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap + 1);
-    for (;;) {
-        if (!buf) break;
-        if (n == cap) {
-            if (cap >= max_bytes + 1) break;
-            cap *= 2;
-            char *nb = realloc(buf, cap + 1);
-            if (!nb) { free(buf); buf = NULL; break; }
-            buf = nb;
-        }
-        size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    int err = ferror(f);
-    fclose(f);
-    if (!buf) {
-        say(msg, msg_len, "cannot read %s: %s", path, "out of memory");
-        return NULL;
-    }
-    if (err) {
-        say(msg, msg_len, "cannot read %s: %s", path, "read error (is it a directory?)");
-        free(buf);
-        return NULL;
-    }
-    if (n > max_bytes) {
-        say(msg, msg_len, "cannot read %s: %s", path, "file too large");
-        free(buf);
-        return NULL;
-    }
-    buf[n] = '\0';
-    if (text && memchr(buf, '\0', n)) {
-        say(msg, msg_len, "cannot read %s: %s", path, "it holds a NUL byte (not a text file)");
-        free(buf);
-        return NULL;
-    }
-    *len = n;
-    return buf;
+    return vl_front_read_file(path, max_bytes, text, len, msg, msg_len);
 }
 
 int hl_atomic_open(hl_atomic *a, const char *path, char *msg, size_t msg_len)

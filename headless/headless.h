@@ -3,6 +3,7 @@
 #define VL_HEADLESS_H
 
 #include "vlayer.h"
+#include "front.h"
 #include "output.h"
 
 #include <stdio.h>
@@ -13,12 +14,12 @@
 #define HL_EXIT_INTERRUPT 130 /* SIGINT/SIGTERM: a checkpoint was written */
 
 #define HL_MSG_LEN 1024
-#define HL_PRESET_MAX_BYTES (1u << 20) /* no preset is a megabyte of text */
 
 /* ---------------------------------------------------------------- files */
 
 /* Reads a whole file (NUL appended, *len without it). NULL and a message on
- * failure, also when larger than max_bytes or (text) holding a NUL byte. */
+ * failure, also when larger than max_bytes or (text) holding a NUL byte.
+ * The fronts' vl_front_read_file under headless's name. */
 char *hl_read_file(const char *path, size_t max_bytes, int text, size_t *len, char *msg,
                    size_t msg_len);
 
@@ -99,10 +100,11 @@ int hl_parse_args(int argc, char **argv, hl_args *a);
 
 /* ---------------------------------------------------------------- scene */
 
-/* Reads the preset NAME (a path, or presets/NAME[.ini]); its path in path. */
-char *hl_read_preset(const char *name, char *path, size_t path_len, size_t *len, char *msg);
-/* A vl_scene_check message, prefixed with the --set or file:line it is about. */
-int hl_scene_error(const hl_args *a, const char *path, const char *text, const char *why);
+/* The scene of a's preset, --set and --seed (and threads when > 0), built
+ * as both fronts build it (vl_front_scene); the preset's path in path, its
+ * text in *text (NULL: not kept). 0, or HL_EXIT_INPUT after the message. */
+int hl_scene_build(const hl_args *a, vl_scene *s, int threads, char *path, size_t path_len,
+                   char **text);
 /* Steps of the run: the command line's length, else the scene's. */
 int hl_run_steps(const hl_args *a, const vl_scene *s, uint64_t *steps);
 /* First differing "key = value" between two scene texts, threads ignored. */

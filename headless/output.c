@@ -315,45 +315,6 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     return 0;
 }
 
-/* The shortest %g form that reads back to the same bits. */
-static const char *exact(double x, char buf[40])
-{
-    for (int digits = 15; digits <= 17; digits++) {
-        snprintf(buf, 40, "%.*g", digits, x);
-        if (strtod(buf, NULL) == x) break;
-    }
-    return buf;
-}
-
-static int write_xyz(FILE *f, const vl_world *w)
-{
-    vl_particles p = vl_world_particles(w);
-    const vl_scene *s = vl_world_scene(w);
-    double zb;
-    vl_world_plates(w, &zb, NULL);
-    /* by stable id, so files of two runs compare line by line */
-    size_t *order = malloc(p.n * sizeof *order);
-    if (!order) return -1;
-    for (size_t i = 0; i < p.n; i++) order[p.id[i] < p.n ? p.id[i] : i] = i;
-    fprintf(f, "%zu\n", p.n);
-    char b1[40], b2[40], b3[40], b4[40], b5[40];
-    fprintf(f, "Lattice=\"%s 0 0 0 %s 0 0 0 %s\" Origin=\"0 0 %s\" "
-            "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:id:I:1 pbc=\"T T F\" "
-            "Time=%s Step=%" PRIu64 "\n",
-            exact(s->lx_m, b1), exact(s->ly_m, b2), exact(s->gap_m, b3), exact(zb, b4),
-            exact(vl_world_time(w), b5), vl_world_steps(w));
-    for (size_t k = 0; k < p.n; k++) {
-        size_t i = order[k];
-        double x = fmod(p.x[i], s->lx_m), y = fmod(p.y[i], s->ly_m);
-        if (x < 0) x += s->lx_m;
-        if (y < 0) y += s->ly_m;
-        fprintf(f, "%s %.17g %.17g %.17g %.17g %.17g %.17g %.17g %u\n", p.species[i] == 0 ? "L" : "s",
-                x, y, p.z[i], p.vx[i], p.vy[i], p.vz[i], p.radius[i], p.id[i]);
-    }
-    free(order);
-    return 0;
-}
-
 static const int gr_pairs[3][2] = { { 0, 0 }, { 0, 1 }, { 1, 1 } };
 static const char *species_tag[2] = { "LL", "Ls" };
 
@@ -520,7 +481,7 @@ int hl_write_outputs(const vl_world *w, const hl_result *res, const hl_text *the
         case F_VDIST: bad = write_vdist(a.f, w); break;
         case F_MSD: bad = write_msd(a.f, w, 0); break;
         case F_DRAG: bad = write_msd(a.f, w, 1); break;
-        case F_XYZ: bad = write_xyz(a.f, w); break;
+        case F_XYZ: bad = vl_front_xyz_frame(a.f, w); break;
         case F_RECORD: fwrite(record->buf, 1, record->len, a.f); break;
         }
         if (hl_atomic_close(&a, bad, msg, msg_len)) return -1;

@@ -10,22 +10,18 @@
 /* A preset and overrides given with --replay must describe the recorded scene. */
 static int replay_check_scene(hl_run *r)
 {
-    char msg[HL_MSG_LEN];
-    vl_scene mine = vl_scene_default();
-    size_t plen;
-    char path[4096];
-    char *pt = r->a.preset ? hl_read_preset(r->a.preset, path, sizeof path, &plen, msg) : NULL;
-    if (r->a.preset && !pt) return hl_fail(HL_EXIT_INPUT, "preset: %s", msg);
-    int rc = 0;
-    if (pt && vl_preset_apply(&mine, pt, path, msg, sizeof msg) != VL_OK)
-        rc = hl_fail(HL_EXIT_INPUT, "%s", msg);
-    free(pt);
+    vl_scene mine = r->scene; /* no preset: the overrides apply to the recorded scene */
+    int rc;
+    if (r->a.preset) {
+        char path[VL_FRONT_PATH_LEN];
+        rc = hl_scene_build(&r->a, &mine, 0, path, sizeof path, NULL);
+    } else {
+        char msg[HL_MSG_LEN];
+        vl_setup u = { .sets = r->a.sets, .n_sets = r->a.n_sets, .have_seed = r->a.have_seed,
+                       .seed = r->a.seed, .name = r->a.replay };
+        rc = vl_scene_assemble(&mine, &u, msg, sizeof msg) != VL_OK ? hl_fail(HL_EXIT_INPUT, "%s", msg) : 0;
+    }
     if (rc) return rc;
-    if (!r->a.preset) mine = r->scene;
-    for (int i = 0; i < r->a.n_sets; i++)
-        if (vl_preset_set(&mine, r->a.sets[i], msg, sizeof msg) != VL_OK)
-            return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    if (r->a.have_seed) mine.seed = r->a.seed;
     if (vl_scene_hash(&mine) != vl_scene_hash(&r->scene))
         return hl_fail(HL_EXIT_INPUT, "--replay %s: the recording is of another scene than the "
                     "preset and overrides given (scene hash %016" PRIx64 " vs %016" PRIx64 ")",

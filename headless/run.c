@@ -271,26 +271,15 @@ static void log_header(const hl_run *r)
 int hl_run_main(hl_run *r)
 {
     char msg[HL_MSG_LEN];
-    size_t len;
-    r->preset_text = hl_read_preset(r->a.preset, r->preset_path, sizeof r->preset_path, &len, msg);
-    if (!r->preset_text) return hl_fail(HL_EXIT_INPUT, "preset: %s", msg);
+    int rc = hl_scene_build(&r->a, &r->scene, r->a.threads, r->preset_path,
+                            sizeof r->preset_path, &r->preset_text);
+    if (rc) return rc;
     /* preset name for the default output directory */
     char tmp[4096];
     snprintf(tmp, sizeof tmp, "%s", r->preset_path);
     snprintf(r->preset_name, sizeof r->preset_name, "%s", basename(tmp));
     char *dot = strstr(r->preset_name, ".ini");
     if (dot && dot[4] == '\0') *dot = '\0';
-
-    r->scene = vl_scene_default();
-    if (vl_preset_apply(&r->scene, r->preset_text, r->preset_path, msg, sizeof msg) != VL_OK)
-        return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    for (int i = 0; i < r->a.n_sets; i++)
-        if (vl_preset_set(&r->scene, r->a.sets[i], msg, sizeof msg) != VL_OK)
-            return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    if (r->a.have_seed) r->scene.seed = r->a.seed;
-    if (r->a.threads) r->scene.threads = r->a.threads;
-    if (vl_scene_check(&r->scene, msg, sizeof msg) != VL_OK)
-        return hl_scene_error(&r->a, r->preset_path, r->preset_text, msg);
     r->scene_len = vl_preset_write(&r->scene, r->scene_text, sizeof r->scene_text);
     if (r->scene_len >= sizeof r->scene_text) return hl_fail(HL_EXIT_INPUT, "scene text too long");
     if (hl_run_steps(&r->a, &r->scene, &r->target)) return HL_EXIT_INPUT;
@@ -302,7 +291,7 @@ int hl_run_main(hl_run *r)
     if (r->target / THERMO_ROWS_TARGET < r->thermo_every)
         r->thermo_every = r->target / THERMO_ROWS_TARGET ? r->target / THERMO_ROWS_TARGET : 1;
 
-    int rc = hl_alloc_world(r);
+    rc = hl_alloc_world(r);
     if (rc) return rc;
     if (r->a.resume) {
         rc = load_checkpoint(r);

@@ -1,74 +1,23 @@
-/* scene.c -- vlayer-headless's scene from its preset, and the messages that
- * point at the line a bad value came from. */
+/* scene.c -- vlayer-headless's scene: the set-up both fronts share, the run
+ * length, and how a checkpoint's scene differs from this one. */
 #define _GNU_SOURCE
 #include "headless.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
 
-/* The preset path: as given, or presets/NAME.ini for a bare name. */
-char *hl_read_preset(const char *name, char *path, size_t path_len, size_t *len, char *msg)
+/* The scene of the command line: the shared set-up (front/), then the
+ * message on stderr. 0 or HL_EXIT_INPUT. */
+int hl_scene_build(const hl_args *a, vl_scene *s, int threads, char *path, size_t path_len,
+                   char **text)
 {
-    snprintf(path, path_len, "%s", name);
-    struct stat st;
-    if (stat(path, &st) != 0 && !strchr(name, '/')) {
-        char alt[4096];
-        snprintf(alt, sizeof alt, "presets/%s%s", name, strstr(name, ".ini") ? "" : ".ini");
-        if (stat(alt, &st) == 0) snprintf(path, path_len, "%s", alt);
-    }
-    return hl_read_file(path, HL_PRESET_MAX_BYTES, 1, len, msg, HL_MSG_LEN);
-}
-
-/* Line of "[section] key" in INI text, 0 if absent: lets a whole-scene error
- * name the line of the key it is about. */
-static int key_line(const char *text, const char *section, const char *key)
-{
-    char cur[64] = "";
-    int line = 0;
-    for (const char *p = text; *p;) {
-        line++;
-        const char *e = strchr(p, '\n');
-        size_t n = e ? (size_t)(e - p) : strlen(p);
-        const char *q = p;
-        while (q < p + n && (*q == ' ' || *q == '\t')) q++;
-        if (*q == '[') {
-            const char *r = memchr(q, ']', (size_t)(p + n - q));
-            if (r && (size_t)(r - q - 1) < sizeof cur) {
-                memcpy(cur, q + 1, (size_t)(r - q - 1));
-                cur[r - q - 1] = '\0';
-            }
-        } else if (!strcmp(cur, section)) {
-            size_t kl = strlen(key);
-            if ((size_t)(p + n - q) > kl && !strncmp(q, key, kl) &&
-                (q[kl] == ' ' || q[kl] == '\t' || q[kl] == '='))
-                return line;
-        }
-        p = e ? e + 1 : p + n;
-    }
+    char msg[HL_MSG_LEN];
+    vl_setup u = { .sets = a->sets, .n_sets = a->n_sets, .have_seed = a->have_seed,
+                   .seed = a->seed, .threads = threads };
+    if (vl_front_scene(s, a->preset, &u, path, path_len, text, msg, sizeof msg) != VL_OK)
+        return hl_fail(HL_EXIT_INPUT, "%s", msg);
     return 0;
-}
-
-/* Prefixes a vl_scene_check message with file:line when it starts with a
- * "section.key" the preset gives. */
-int hl_scene_error(const hl_args *a, const char *path, const char *text, const char *why)
-{
-    char section[32], key[64];
-    if (text && sscanf(why, "%31[a-z].%63[a-z_] =", section, key) == 2) {
-        /* the last --set of that key is where the value came from */
-        char full[100];
-        snprintf(full, sizeof full, "%s.%s", section, key);
-        for (int i = a->n_sets - 1; i >= 0; i--) {
-            const char *v = a->sets[i];
-            size_t fl = strlen(full);
-            if (!strncmp(v, full, fl) && (v[fl] == '=' || v[fl] == ' '))
-                return hl_fail(HL_EXIT_INPUT, "--set %s: %s", v, why);
-        }
-        int line = key_line(text, section, key);
-        if (line) return hl_fail(HL_EXIT_INPUT, "%s:%d: %s", path, line, why);
-    }
-    return hl_fail(HL_EXIT_INPUT, "%s: %s", path ? path : "scene", why);
 }
 
 /* Steps of the run: the command line's length, else the scene's. */

@@ -161,15 +161,19 @@ xyz = open(d + "/final.xyz").read().splitlines()
 n = int(xyz[0])
 assert n == 976 and len(xyz) == n + 2, (n, len(xyz))
 assert 'Lattice="0.096 0 0 0 0.096 0 0 0 0.0092' in xyz[1] and \
-    "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:id:I:1" in xyz[1] and 'pbc="T T F"' in xyz[1], xyz[1]
+    "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:kind:S:1:id:I:1" in xyz[1] and 'pbc="T T F"' in xyz[1], xyz[1]
 ids = set()
+kinds = {"L": set(), "s": set()}  # radii of each kind
 for line in xyz[2:]:
     f = line.split()
-    assert f[0] in ("L", "s") and len(f) == 9
+    assert f[0] == "Fe" and f[8] in kinds and len(f) == 10, f
+    kinds[f[8]].add(float(f[7]))
     x, y = float(f[1]), float(f[2])
     assert 0 <= x < 0.096 and 0 <= y < 0.096
-    ids.add(int(f[8]))
+    ids.add(int(f[9]))
 assert ids == set(range(n))
+# the kind column tells the two sizes apart: one radius each, L the larger
+assert len(kinds["L"]) == 1 and len(kinds["s"]) == 1 and min(kinds["L"]) > max(kinds["s"]), kinds
 EOF
 then ok; else bad "outputs do not parse as documented (python check above)"; fi
 

@@ -10,6 +10,7 @@
  * are read with a timeout that ends when the next frame is due. */
 #define _GNU_SOURCE
 #include "tui.h"
+#include "front.h"
 
 #include <curses.h>
 #include <errno.h>
@@ -23,11 +24,10 @@
 #include <string.h>
 #include <time.h>
 
-#define DEFAULT_PRESET "presets/default.ini"
+#define DEFAULT_PRESET "default" /* found like any preset name (front/files.c) */
 #define EXIT_BAD_INPUT 2
 #define EXIT_NUMERIC 3
 #define EXIT_SIGNAL_BASE 128       /* shell convention: 128 + signal number */
-#define PRESET_MAX_BYTES (1 << 20) /* a preset larger than this is not a preset */
 #define FRAME_MARGIN_S 0.001       /* slack left for input at the end of a frame [s] */
 #define INITIAL_CHUNK_STEPS 10     /* first chunk at "max" speed, before a rate is known */
 #define MAX_OVERRIDES 256
@@ -86,30 +86,6 @@ static void install_signals(void)
     sigaction(SIGBUS, &sa, NULL);
     sigaction(SIGFPE, &sa, NULL);
     sigaction(SIGABRT, &sa, NULL);
-}
-
-/* -------------------------------------------------------- preset reading */
-
-/* The one preset reader is the core's (vl_preset_apply); the front only
- * reads the file. */
-static char *read_file(const char *path, char *msg, size_t len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        snprintf(msg, len, "%s: %s", path, strerror(errno));
-        return NULL;
-    }
-    char *buf = malloc(PRESET_MAX_BYTES + 1);
-    size_t n = buf ? fread(buf, 1, PRESET_MAX_BYTES + 1, f) : 0;
-    bool err = ferror(f);
-    fclose(f);
-    if (!buf || err || n > PRESET_MAX_BYTES) {
-        snprintf(msg, len, "%s: %s", path, !buf ? "out of memory" : err ? "read error" : "larger than 1 MiB");
-        free(buf);
-        return NULL;
-    }
-    buf[n] = 0;
-    return buf;
 }
 
 /* ------------------------------------------------------------- the model */
@@ -253,14 +229,16 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: vlayer [PRESET] [--set section.key=value]... [--seed N] [--record FILE]\n"
             "              [--max-frames N] [--no-color]\n"
-            "Watch a vibrated bi-disperse granular layer live. PRESET defaults to %s.\n"
+            "Watch a vibrated bi-disperse granular layer live. PRESET is a file, or a name\n"
+            "looked for in ./presets, $VLAYER_DATA/presets and %s/presets\n"
+            "(.ini may be left out); it defaults to %s.\n"
             "  --set k=v       override one preset key (repeatable), e.g. --set drive.gamma=4\n"
             "  --seed N        placement seed (overrides [run] seed)\n"
             "  --record FILE   write a replay file for vlayer-headless --replay\n"
             "  --max-frames N  exit (status 0) after N frames, for scripts\n"
             "  --no-color      monochrome (also when NO_COLOR is set)\n"
             "Press ? inside for the keys.\n",
-            DEFAULT_PRESET);
+            vl_front_datadir(), DEFAULT_PRESET);
 }
 
 static bool parse_u64(const char *s, uint64_t *out)
@@ -328,30 +306,15 @@ static int parse_cli(int argc, char **argv, cli *c)
     return 0;
 }
 
-/* The scene: defaults, then the preset text, then --set, then --seed. */
-static int build_scene(const cli *c, vl_scene *s)
+/* The scene: the set-up both fronts share (front/: the preset found by name,
+ * defaults, the preset text, --set, --seed, the check). */
+static int build_scene(const cli *c, vl_scene *s, char *path, size_t path_len)
 {
-    char msg[VL_MSG_LEN];
-    *s = vl_scene_default();
-    char *text = read_file(c->preset, msg, sizeof msg);
-    if (!text) {
+    char msg[VL_MSG_LEN * 4];
+    vl_setup u = { .sets = c->overrides, .n_sets = c->n_overrides, .have_seed = c->have_seed,
+                   .seed = c->seed };
+    if (vl_front_scene(s, c->preset, &u, path, path_len, NULL, msg, sizeof msg) != VL_OK) {
         fprintf(stderr, "vlayer: %s\n", msg);
-        return EXIT_BAD_INPUT;
-    }
-    vl_code rc = vl_preset_apply(s, text, c->preset, msg, sizeof msg);
-    free(text);
-    if (rc != VL_OK) {
-        fprintf(stderr, "vlayer: %s\n", msg);
-        return EXIT_BAD_INPUT;
-    }
-    for (int i = 0; i < c->n_overrides; i++)
-        if (vl_preset_set(s, c->overrides[i], msg, sizeof msg) != VL_OK) {
-            fprintf(stderr, "vlayer: --set %s: %s\n", c->overrides[i], msg);
-            return EXIT_BAD_INPUT;
-        }
-    if (c->have_seed) s->seed = c->seed;
-    if (vl_scene_check(s, msg, sizeof msg) != VL_OK) {
-        fprintf(stderr, "vlayer: %s: %s\n", c->preset, msg);
         return EXIT_BAD_INPUT;
     }
     return 0;
@@ -435,9 +398,10 @@ int main(int argc, char **argv)
 
     static tui_app app; /* large (trace, change log): not on the stack */
     tui_app *a = &app;
-    int rc = build_scene(&c, &a->scene);
+    static char preset_path[VL_FRONT_PATH_LEN];
+    int rc = build_scene(&c, &a->scene, preset_path, sizeof preset_path);
     if (rc) return rc;
-    a->preset_name = c.preset;
+    a->preset_name = preset_path;
     a->max_frames = c.max_frames;
     a->record_path = c.record;
     a->speed = tui_n_speeds - 1; /* as fast as possible */
@@ -468,7 +432,7 @@ int main(int argc, char **argv)
     keypad(stdscr, TRUE);
     curs_set(0);
     tui_draw_init(a);
-    tui_note(a, "%s, seed %llu: press ? for the keys", c.preset, (unsigned long long)a->scene.seed);
+    tui_note(a, "%s, seed %llu: press ? for the keys", preset_path, (unsigned long long)a->scene.seed);
 
     double t_start = tui_now();
     main_loop(a);
