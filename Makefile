@@ -104,7 +104,7 @@ run: all
 # The golden-hash test is also built at -O0 and -O2: the hash must not depend
 # on the optimisation level (the default is -O3).
 test: deps
-	$(Q)sh .ci/install-deps tmux python3
+	$(Q)sh .ci/install-deps tmux python3 python3-ase
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(TEST_BIN)
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 $(BUILD)/O0/tests/test_determinism
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O2 OPT=-O2 $(BUILD)/O2/tests/test_determinism

@@ -2,7 +2,7 @@
  *
  *   vlayer-headless PRESET [--set k=v]... [--seed N] [--steps N|--cycles N|--duration S]
  *                   [--out DIR] [--threads N] [--resume FILE] [--replay FILE]
- *                   [--hash-every N] [--force] [--quiet]
+ *                   [--hash-every N] [--dump-every N] [--force] [--quiet]
  *
  * Options are only parsed and checked against each other here; the scene
  * they describe is checked by the run (run.c). */
@@ -54,6 +54,9 @@ void hl_usage(FILE *f)
             "  --replay FILE            re-run a recording (writes no files); exit 3 at the\n"
             "                           first hash that differs, naming the step\n"
             "  --hash-every N           write record.txt with the state hash every N steps\n"
+            "  --dump-every N           append a frame to trajectory.xyz every N steps (and\n"
+            "                           at the first step; the final.xyz format: OVITO and\n"
+            "                           ASE read it as one trajectory)\n"
             "  --force                  replace outputs that already exist in DIR\n"
             "  --quiet                  no progress on stderr\n"
             "  --help                   this text\n"
@@ -92,13 +95,14 @@ static int parse_pos_real_arg(const char *opt, const char *v, double *out)
 int hl_parse_args(int argc, char **argv, hl_args *a)
 {
     enum { O_SET = 1000, O_SEED, O_STEPS, O_CYCLES, O_DURATION, O_OUT, O_THREADS, O_RESUME,
-           O_REPLAY, O_HASH, O_FORCE, O_QUIET, O_HELP };
+           O_REPLAY, O_HASH, O_DUMP, O_FORCE, O_QUIET, O_HELP };
     static const struct option opts[] = {
         { "set", required_argument, 0, O_SET }, { "seed", required_argument, 0, O_SEED },
         { "steps", required_argument, 0, O_STEPS }, { "cycles", required_argument, 0, O_CYCLES },
         { "duration", required_argument, 0, O_DURATION }, { "out", required_argument, 0, O_OUT },
         { "threads", required_argument, 0, O_THREADS }, { "resume", required_argument, 0, O_RESUME },
         { "replay", required_argument, 0, O_REPLAY }, { "hash-every", required_argument, 0, O_HASH },
+        { "dump-every", required_argument, 0, O_DUMP },
         { "force", no_argument, 0, O_FORCE }, { "quiet", no_argument, 0, O_QUIET },
         { "help", no_argument, 0, O_HELP }, { 0, 0, 0, 0 }
     };
@@ -139,6 +143,9 @@ int hl_parse_args(int argc, char **argv, hl_args *a)
         case O_HASH:
             if (parse_u64_arg("--hash-every", optarg, 1, &a->hash_every)) return HL_EXIT_INPUT;
             break;
+        case O_DUMP:
+            if (parse_u64_arg("--dump-every", optarg, 1, &a->dump_every)) return HL_EXIT_INPUT;
+            break;
         case O_FORCE: a->force = 1; break;
         case O_QUIET: a->quiet = 1; break;
         case 'h':
@@ -152,10 +159,10 @@ int hl_parse_args(int argc, char **argv, hl_args *a)
     if (!a->preset && !a->replay) return hl_fail(HL_EXIT_INPUT, "no preset given (see --help)");
     if (a->n_lengths > 1)
         return hl_fail(HL_EXIT_INPUT, "conflicting run lengths: give one of --steps, --cycles, --duration");
-    if (a->replay && (a->n_lengths || a->resume || a->hash_every || a->out || a->force))
+    if (a->replay && (a->n_lengths || a->resume || a->hash_every || a->dump_every || a->out || a->force))
         return hl_fail(HL_EXIT_INPUT, "--replay takes its run length and hashes from the recording "
                     "and writes no files: no --steps/--cycles/--duration/--resume/--hash-every/"
-                    "--out/--force with it");
+                    "--dump-every/--out/--force with it");
     return 0;
 }
 

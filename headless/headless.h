@@ -89,6 +89,7 @@ typedef struct hl_args {
     const char *resume;
     const char *replay;
     uint64_t hash_every;
+    uint64_t dump_every;      /* trajectory.xyz frames every N steps; 0: none */
     int force, quiet;
 } hl_args;
 
@@ -128,6 +129,7 @@ typedef struct hl_run {
     char out_dir[4096];
     hl_text thermo;           /* thermo rows so far (also kept in checkpoints) */
     hl_text record;           /* record.txt (--hash-every) */
+    FILE *trajectory;         /* trajectory.xyz (--dump-every), open for appending */
     uint64_t start_step;
     uint64_t start_rebuilds;  /* the neighbour list's, when this process began */
     const char *resumed_from;
@@ -140,5 +142,16 @@ int hl_alloc_world(hl_run *r);
 int hl_run_main(hl_run *r);
 /* --replay r->a.replay; returns the exit status. */
 int hl_replay_main(hl_run *r);
+
+/* ----------------------------------------------------------- trajectory */
+
+/* DIR/trajectory.xyz of --dump-every (trajectory.c). */
+void hl_trajectory_path(const hl_run *r, char *path, size_t len);
+/* Opens it for the run (a resumed run's cut back to its start step) and
+ * writes the first frame when the start step is a multiple of dump_every. */
+int hl_trajectory_open(hl_run *r, char *msg, size_t msg_len);
+/* Appends the world's frame and flushes it. */
+int hl_trajectory_frame(hl_run *r, char *msg, size_t msg_len);
+int hl_trajectory_close(hl_run *r, char *msg, size_t msg_len);
 
 #endif

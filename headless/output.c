@@ -458,11 +458,12 @@ int hl_write_outputs(const vl_world *w, const hl_result *res, const hl_text *the
                     record != NULL };
     const char *names[9] = { "manifest.json", "thermo.tsv", "series.tsv", "gr.tsv", "vdist.tsv",
                              "msd.tsv", "drag.tsv", "final.xyz", "record.txt" };
-    const char *files[9];
+    const char *files[11];
     int n_files = 0;
     for (int i = 0; i < 9; i++)
         if (want[i]) files[n_files++] = names[i];
     files[n_files++] = "checkpoint.bin";
+    if (res->trajectory) files[n_files++] = res->trajectory;
     /* the manifest last: it is the mark of a complete set */
     static const int order[9] = { F_THERMO, F_SERIES, F_GR, F_VDIST, F_MSD, F_DRAG, F_XYZ, F_RECORD, F_MANIFEST };
     for (int k = 0; k < 9; k++) {

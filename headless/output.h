@@ -37,6 +37,7 @@ typedef struct hl_result {
     double rate;              /* particle-steps per second */
     const char *resumed_from; /* NULL unless --resume */
     const vl_status *status;
+    const char *trajectory;   /* "trajectory.xyz" when --dump-every wrote one, else NULL */
 } hl_result;
 
 /* Writes manifest.json, thermo.tsv, series.tsv, gr.tsv, vdist.tsv, msd.tsv,

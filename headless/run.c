@@ -113,6 +113,11 @@ static int check_out_dir(hl_run *r)
             const char *clash = hl_outputs_existing(r->out_dir, r->a.resume);
             if (clash)
                 return hl_fail(HL_EXIT_INPUT, "%s/%s exists: not overwritten without --force", r->out_dir, clash);
+            /* a resumed run continues its trajectory; any other run would replace it */
+            char tp[4200];
+            hl_trajectory_path(r, tp, sizeof tp);
+            if (!r->a.resume && access(tp, F_OK) == 0)
+                return hl_fail(HL_EXIT_INPUT, "%s exists: not overwritten without --force", tp);
         }
         return 0;
     }
@@ -202,8 +207,9 @@ static void record_event(hl_run *r, vl_record_kind kind)
 
 static size_t g_printed; /* thermo bytes already on stdout */
 
-/* Steps to the target in chunks; thermo rows and hashes at their steps. */
-static int step_loop(hl_run *r, double *loop_s)
+/* Steps to the target in chunks; thermo rows, hashes and trajectory frames
+ * at their steps. */
+static int step_loop(hl_run *r, double *loop_s, char *msg, size_t msg_len)
 {
     double t0 = hl_now_s();
     vl_code c = VL_OK;
@@ -215,6 +221,10 @@ static int step_loop(hl_run *r, double *loop_s)
         if (r->a.hash_every) {
             uint64_t nh = (n / r->a.hash_every + 1) * r->a.hash_every;
             if (nh < next) next = nh;
+        }
+        if (r->a.dump_every) {
+            uint64_t nd = (n / r->a.dump_every + 1) * r->a.dump_every;
+            if (nd < next) next = nd;
         }
         if (next - n > CHUNK_STEPS) next = n + CHUNK_STEPS;
         c = vl_world_step(r->w, next - n);
@@ -228,6 +238,10 @@ static int step_loop(hl_run *r, double *loop_s)
             g_printed = r->thermo.len;
         }
         if (r->a.hash_every && n % r->a.hash_every == 0) record_event(r, VL_RECORD_HASH);
+        if (r->a.dump_every && n % r->a.dump_every == 0 && hl_trajectory_frame(r, msg, msg_len)) {
+            *loop_s = hl_now_s() - t0;
+            return HL_EXIT_INPUT;
+        }
         progress(r, t0, 0);
         if (g_stop) break;
     }
@@ -320,12 +334,22 @@ int hl_run_main(hl_run *r)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
+    char tp[4200];
+    hl_trajectory_path(r, tp, sizeof tp);
+    if (r->a.dump_every) {
+        if (hl_trajectory_open(r, msg, sizeof msg)) return hl_fail(HL_EXIT_INPUT, "%s", msg);
+    } else if (r->a.force && !r->a.resume && unlink(tp) != 0 && errno != ENOENT) {
+        /* --force replaces a whole set: no stale trajectory beside new outputs */
+        return hl_fail(HL_EXIT_INPUT, "cannot remove %s: %s", tp, strerror(errno));
+    }
     log_header(r);
     g_printed = r->thermo.len;
     double loop_s = 0.0;
     double wall0 = hl_now_s();
-    rc = step_loop(r, &loop_s);
+    rc = step_loop(r, &loop_s, msg, sizeof msg);
     double wall = hl_now_s() - wall0;
+    if (rc == HL_EXIT_INPUT) return hl_fail(rc, "%s", msg);
+    if (hl_trajectory_close(r, msg, sizeof msg)) return hl_fail(HL_EXIT_INPUT, "%s", msg);
     if (rc == HL_EXIT_INTERRUPT) {
         if (write_checkpoint(r, msg, sizeof msg) != 0)
             return hl_fail(HL_EXIT_INTERRUPT, "interrupted by signal %d; %s", (int)g_stop, msg);
@@ -354,7 +378,8 @@ int hl_run_main(hl_run *r)
     hl_result res = { .preset_path = r->preset_path, .sets = r->a.sets, .n_sets = r->a.n_sets,
                       .scene_text = r->scene_text, .out_dir = r->out_dir, .wall_s = wall,
                       .loop_s = loop_s, .steps_done = done, .rebuilds = rebuilds, .rate = rate,
-                      .resumed_from = r->resumed_from, .status = st };
+                      .resumed_from = r->resumed_from, .status = st,
+                      .trajectory = r->a.dump_every ? "trajectory.xyz" : NULL };
     if (r->a.hash_every) record_event(r, VL_RECORD_END);
     if (hl_write_outputs(r->w, &res, &r->thermo, r->a.hash_every ? &r->record : NULL, msg, sizeof msg))
         return hl_fail(HL_EXIT_INPUT, "%s", msg);

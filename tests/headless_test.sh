@@ -221,9 +221,12 @@ expect_bad short-resume "beyond the requested last step" $P --steps 100 --resume
 
 # ----------------------------------------- SIGINT, checkpoint, --resume
 LONG=60000
-"$H" $P --steps $LONG --out "$T/full" --quiet >"$T/full.log" 2>&1 || bad "uninterrupted long run failed"
+# with a trajectory frame every 7000 steps: the resumed trajectory must be the
+# uninterrupted one (frames after the checkpoint cut, none twice)
+DUMP="--dump-every 7000"
+"$H" $P --steps $LONG $DUMP --out "$T/full" --quiet >"$T/full.log" 2>&1 || bad "uninterrupted long run failed"
 hf=$(sed -n 's/^final_hash //p' "$T/full.log")
-"$H" $P --steps $LONG --out "$T/cut" --quiet >"$T/cut.log" 2>"$T/cut.err" &
+"$H" $P --steps $LONG $DUMP --out "$T/cut" --quiet >"$T/cut.log" 2>"$T/cut.err" &
 pid=$!
 # wait until the run is stepping (its Step line is out), then interrupt it
 i=0
@@ -239,14 +242,22 @@ else
   [ -s "$T/cut/checkpoint.bin" ] && [ ! -e "$T/cut/manifest.json" ] && ok ||
     bad "SIGINT: expected checkpoint.bin and no manifest in $T/cut"
   grep -q "interrupted by signal 2 at step" "$T/cut.err" && ok || bad "SIGINT: no message naming the step"
-  "$H" $P --steps $LONG --out "$T/cut" --resume "$T/cut/checkpoint.bin" --quiet >"$T/resume.log" 2>&1
+  "$H" $P --steps $LONG $DUMP --out "$T/cut" --resume "$T/cut/checkpoint.bin" --quiet >"$T/resume.log" 2>&1
   rc=$?
   hr=$(sed -n 's/^final_hash //p' "$T/resume.log")
   [ "$rc" = 0 ] && [ -n "$hf" ] && [ "$hr" = "$hf" ] && ok ||
     bad "resume after SIGINT: exit $rc, hash '$hr', uninterrupted '$hf'"
   cmp -s "$T/cut/thermo.tsv" "$T/full/thermo.tsv" && cmp -s "$T/cut/final.xyz" "$T/full/final.xyz" && ok ||
     bad "resumed thermo.tsv or final.xyz differ from the uninterrupted run's"
+  [ "$(grep -c '^Lattice' "$T/full/trajectory.xyz")" = 9 ] && cmp -s "$T/cut/trajectory.xyz" "$T/full/trajectory.xyz" && ok ||
+    bad "resumed trajectory.xyz differs from the uninterrupted run's (or has not 9 frames)"
 fi
+# a trajectory is an output: not replaced without --force
+mkdir -p "$T/traj-only" && : >"$T/traj-only/trajectory.xyz"
+"$H" $P --steps 10 --dump-every 5 --out "$T/traj-only" --quiet >"$T/traj-only.log" 2>&1
+rc=$?
+[ "$rc" = 2 ] && grep -q "trajectory.xyz exists" "$T/traj-only.log" && [ ! -s "$T/traj-only/trajectory.xyz" ] && ok ||
+  bad "an existing trajectory.xyz was not refused without --force (exit $rc)"
 
 # --------------------------------------------------------------- replay
 "$H" $P --steps $STEPS --hash-every 500 --out "$T/rec" --quiet >"$T/rec.log" 2>&1 || bad "--hash-every run failed"
@@ -266,10 +277,12 @@ head -n 20 "$T/rec/record.txt" >"$T/cut-rec.txt"
 expect_bad truncated-recording "scene text ends\|without an 'end" --replay "$T/cut-rec.txt"
 expect_bad replay-other-preset "another scene" presets/fig5-extrapeak.ini --replay "$T/rec/record.txt"
 expect_bad replay-with-out "writes no files" --replay "$T/rec/record.txt" --out "$T/out-replay-with-out"
+expect_bad replay-with-dump "writes no files" --replay "$T/rec/record.txt" --dump-every 10
+expect_bad dump-every-zero "--dump-every 0: must be >= 1" $P --steps 10 --dump-every 0 --out "$T/out-dump-every-zero"
 
 # ----------------------------------------------------------------- help
 "$H" --help >"$T/help" 2>&1 && ok || bad "--help did not exit 0"
-for w in --set --seed --steps --cycles --duration --out --threads --resume --replay --hash-every --force --quiet \
+for w in --set --seed --steps --cycles --duration --out --threads --resume --replay --hash-every --dump-every --force --quiet \
          box.lx box.gap drive.gamma large.radius small.volume_fraction contact.stiffness contact.tangential \
          run.integrator run.steps_per_contact numerics.skin measure.gr measure.drag_count; do
   grep -q -- "$w" "$T/help" || bad "--help does not list $w"
