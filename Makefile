@@ -73,7 +73,6 @@ $(LIB): $(CORE_OBJ)
 # front/: what both fronts share (preset lookup, scene set-up, the XYZ frame);
 # the installed data directory is compiled in, so an installed binary finds
 # its presets from any directory. prefix.txt changes only with PREFIX.
-$(BUILD)/tui/%.o $(BUILD)/headless/%.o $(BUILD)/front/%.o: VL_CFLAGS += -Ifront
 $(BUILD)/front/files.o: VL_CFLAGS += -DVL_DATADIR='"$(PREFIX)/share/vlayer"'
 $(BUILD)/front/files.o: $(BUILD)/front/prefix.txt
 $(BUILD)/front/prefix.txt: FORCE

@@ -3,7 +3,7 @@
 #define VL_HEADLESS_H
 
 #include "vlayer.h"
-#include "front.h"
+#include "../front/front.h" /* the set-up both fronts share */
 #include "output.h"
 
 #include <stdio.h>

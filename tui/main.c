@@ -10,7 +10,7 @@
  * are read with a timeout that ends when the next frame is due. */
 #define _GNU_SOURCE
 #include "tui.h"
-#include "front.h"
+#include "../front/front.h" /* the set-up both fronts share */
 
 #include <curses.h>
 #include <errno.h>

@@ -2,7 +2,7 @@
  * format of the headless final.xyz) written under a temporary name and
  * renamed, so a reader never sees half a file. */
 #include "tui.h"
-#include "front.h"
+#include "../front/front.h" /* the set-up both fronts share */
 
 #include <errno.h>
 #include <stdio.h>
