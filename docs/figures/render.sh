@@ -1,6 +1,8 @@
 #!/bin/sh
 # docs/figures/render.sh -- `make figures`: shortened runs of the figure
-# presets, rendered with gnuplot into docs/figures/*.png.
+# presets, rendered with gnuplot into docs/figures/*.png, and the Fig. 2
+# segregation as an animation (fig2-segregation.gif) from the frames the
+# Fig. 2 run dumps (--dump-every) along the way.
 #
 # Shortened: every run uses steps_per_contact = 20 (dt = t_c/20 = 2.5 us
 # instead of t_c/50; t_c = 50 us is kept) and 180-600 drive cycles instead
@@ -35,7 +37,13 @@ SWEEP_CYCLES=${SWEEP_CYCLES:-$(cyc 180)}
 WARM="--set run.warmup=${FIG_WARMUP:-0.3}"
 
 run fig2-start presets/fig2-segregation.ini "--steps 1"
-run fig2 presets/fig2-segregation.ini "--cycles $FIG2_CYCLES" &
+# the Fig. 2 run dumps FIG2_FRAMES frames for the animation: steps per cycle
+# from the preset's 30 Hz drive and the shortened dt = t_c/20 = 2.5 us
+FIG2_FRAMES=${FIG2_FRAMES:-60}
+FIG2_STEPS_PER_CYCLE=$(awk 'BEGIN { print 1 / (30 * 2.5e-6) }')
+FIG2_DUMP=$(awk -v c="$FIG2_CYCLES" -v s="$FIG2_STEPS_PER_CYCLE" -v n="$FIG2_FRAMES" \
+  'BEGIN { d = int(c * s / n + 0.5); print d < 1 ? 1 : d }')
+run fig2 presets/fig2-segregation.ini "--cycles $FIG2_CYCLES" --dump-every "$FIG2_DUMP" &
 run fig3b presets/fig3b-gr.ini "--cycles $GR_CYCLES" $WARM
 run fig3c presets/fig3c-logG.ini "--cycles $GR_CYCLES" $WARM
 wait
@@ -67,11 +75,35 @@ set xlabel "x [mm]"; set ylabel "y [mm]"
 set style fill solid 0.8 noborder
 set output "$F/fig2-start.png"
 set title "Fig. 2: top view at the start (116 large, 2595 small; rho_L = 0.132, rho_s = 0.080)"
-plot "< tail -n +3 $R/fig2-start/final.xyz" u (\$2*1e3):(\$3*1e3):(\$8*1e3):(strcol(1) eq "L" ? 0xc03030 : 0x7090c0) w circles lc rgb var notitle
+plot "< tail -n +3 $R/fig2-start/final.xyz" u (\$2*1e3):(\$3*1e3):(\$8*1e3):(strcol(9) eq "L" ? 0xc03030 : 0x7090c0) w circles lc rgb var notitle
 set output "$F/fig2-segregated.png"
 set title "Fig. 2: top view after $FIG2_CYCLES cycles (large red, small blue)"
-plot "< tail -n +3 $R/fig2/final.xyz" u (\$2*1e3):(\$3*1e3):(\$8*1e3):(strcol(1) eq "L" ? 0xc03030 : 0x7090c0) w circles lc rgb var notitle
+plot "< tail -n +3 $R/fig2/final.xyz" u (\$2*1e3):(\$3*1e3):(\$8*1e3):(strcol(9) eq "L" ? 0xc03030 : 0x7090c0) w circles lc rgb var notitle
 EOF
+
+# The animation: each frame of the trajectory (extended XYZ: species, x y z,
+# velocity, radius, kind, id) as x y radius kind in mm, then one gnuplot page
+# per frame into an animated GIF, top view, spheres as circles to scale.
+[ -f "$R/fig2/trajectory.xyz" ] ||
+  { echo "figures: $R/fig2 has no trajectory.xyz (a run from before --dump-every): run again without FIG_REPLOT"; exit 1; }
+FR=$R/fig2-frames
+rm -rf "$FR" && mkdir -p "$FR"
+awk -v dir="$FR" '
+  n == 0 { n = $1 + 0; f++; out = sprintf("%s/%03d.dat", dir, f); k = -1; next }
+  k == -1 { match($0, /Time=[^ ]*/); t = substr($0, RSTART + 5, RLENGTH - 5)
+            printf "%03d %s\n", f, t >> (dir "/index"); k = 0; next }
+  { print $2 * 1e3, $3 * 1e3, $8 * 1e3, $9 > out; if (++k == n) { close(out); n = 0 } }
+' "$R/fig2/trajectory.xyz"
+{
+  echo 'set terminal gif animate delay 12 loop 0 optimize size 560,560'
+  echo "set output \"$F/fig2-segregation.gif\""
+  echo 'set size ratio -1; set xrange [0:160]; set yrange [0:160]'
+  echo 'set xlabel "x [mm]"; set ylabel "y [mm]"; set style fill solid 0.8 noborder'
+  while read -r f t; do
+    echo "set title sprintf(\"Fig. 2: segregation, %.0f cycles (large red, small blue)\", $t * 30)"
+    echo "plot \"$FR/$f.dat\" u 1:2:3:(strcol(4) eq \"L\" ? 0xc03030 : 0x7090c0) w circles lc rgb var notitle"
+  done <"$FR/index"
+} | gnuplot
 
 for name in fig3b fig3c fig5; do
   set -- $(fitinfo $name) NaN NaN
@@ -133,4 +165,4 @@ plot "$R/fig4c.tsv" u 2:4:3:5 w xyerrorbars pt 5 lc rgb "black" t "T_s", \
      x w l dt 2 lc rgb "gray" t "T = T_{dep}"
 EOF
 
-echo "figures: done in $(( $(date +%s) - t0 )) s: $(ls $F/*.png | tr '\n' ' ')"
+echo "figures: done in $(( $(date +%s) - t0 )) s: $(ls $F/*.png $F/*.gif | tr '\n' ' ')"
