@@ -3,6 +3,8 @@
 #define VL_HEADLESS_H
 
 #include "vlayer.h"
+#include "../front/front.h" /* the set-up both fronts share */
+#include "output.h"
 
 #include <stdio.h>
 
@@ -12,12 +14,12 @@
 #define HL_EXIT_INTERRUPT 130 /* SIGINT/SIGTERM: a checkpoint was written */
 
 #define HL_MSG_LEN 1024
-#define HL_PRESET_MAX_BYTES (1u << 20) /* no preset is a megabyte of text */
 
 /* ---------------------------------------------------------------- files */
 
 /* Reads a whole file (NUL appended, *len without it). NULL and a message on
- * failure, also when larger than max_bytes or (text) holding a NUL byte. */
+ * failure, also when larger than max_bytes or (text) holding a NUL byte.
+ * The fronts' vl_front_read_file under headless's name. */
 char *hl_read_file(const char *path, size_t max_bytes, int text, size_t *len, char *msg,
                    size_t msg_len);
 
@@ -67,5 +69,89 @@ vl_code hl_ckpt_parse(const void *buf, size_t len, hl_ckpt *out, char *msg, size
 /* Writes a checkpoint to an open stream; 0 on success. */
 int hl_ckpt_write(FILE *f, const vl_world *w, uint64_t target_step, const char *scene_text,
                   size_t scene_len, const char *thermo, size_t thermo_len, void *snap_buf);
+
+/* ------------------------------------------------------- command line */
+
+#define HL_MAX_SETS 256
+#define HL_SCENE_TEXT_MAX 16384 /* bytes of INI text vl_preset_write may need */
+
+typedef struct hl_args {
+    const char *preset;
+    const char *sets[HL_MAX_SETS];
+    int n_sets;
+    int have_seed;
+    uint64_t seed;
+    int n_lengths;            /* how many of --steps/--cycles/--duration */
+    uint64_t steps;
+    double cycles, duration_s;
+    const char *out;
+    int threads;              /* 0: not given */
+    const char *resume;
+    const char *replay;
+    uint64_t hash_every;
+    uint64_t dump_every;      /* trajectory.xyz frames every N steps; 0: none */
+    int force, quiet;
+} hl_args;
+
+/* "vlayer-headless: " and the message on stderr; returns code. */
+int hl_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void hl_usage(FILE *f);
+/* Parses and cross-checks the options (--help exits); 0 or an exit code. */
+int hl_parse_args(int argc, char **argv, hl_args *a);
+
+/* ---------------------------------------------------------------- scene */
+
+/* The scene of a's preset, --set and --seed (and threads when > 0), built
+ * as both fronts build it (vl_front_scene); the preset's path in path, its
+ * text in *text (NULL: not kept). 0, or HL_EXIT_INPUT after the message. */
+int hl_scene_build(const hl_args *a, vl_scene *s, int threads, char *path, size_t path_len,
+                   char **text);
+/* Steps of the run: the command line's length, else the scene's. */
+int hl_run_steps(const hl_args *a, const vl_scene *s, uint64_t *steps);
+/* First differing "key = value" between two scene texts, threads ignored. */
+void hl_scene_diff(const char *a, size_t alen, const char *b, char *out, size_t out_len);
+
+/* -------------------------------------------------------------- the run */
+
+typedef struct hl_run {
+    hl_args a;
+    char preset_path[4096];
+    char *preset_text;
+    char preset_name[256];    /* base name without .ini */
+    vl_scene scene;
+    char scene_text[HL_SCENE_TEXT_MAX];
+    size_t scene_len;
+    uint64_t target;          /* last step */
+    uint64_t thermo_every;    /* [steps] */
+    vl_world *w;
+    void *mem;
+    void *snap;               /* snapshot scratch */
+    char out_dir[4096];
+    hl_text thermo;           /* thermo rows so far (also kept in checkpoints) */
+    hl_text record;           /* record.txt (--hash-every) */
+    FILE *trajectory;         /* trajectory.xyz (--dump-every), open for appending */
+    uint64_t start_step;
+    uint64_t start_rebuilds;  /* the neighbour list's, when this process began */
+    const char *resumed_from;
+} hl_run;
+
+double hl_now_s(void); /* monotonic clock [s] */
+/* The world of r->scene and its snapshot scratch; 0 or an exit code. */
+int hl_alloc_world(hl_run *r);
+/* The whole run of r->a; returns the exit status (HL_EXIT_*). */
+int hl_run_main(hl_run *r);
+/* --replay r->a.replay; returns the exit status. */
+int hl_replay_main(hl_run *r);
+
+/* ----------------------------------------------------------- trajectory */
+
+/* DIR/trajectory.xyz of --dump-every (trajectory.c). */
+void hl_trajectory_path(const hl_run *r, char *path, size_t len);
+/* Opens it for the run (a resumed run's cut back to its start step) and
+ * writes the first frame when the start step is a multiple of dump_every. */
+int hl_trajectory_open(hl_run *r, char *msg, size_t msg_len);
+/* Appends the world's frame and flushes it. */
+int hl_trajectory_frame(hl_run *r, char *msg, size_t msg_len);
+int hl_trajectory_close(hl_run *r, char *msg, size_t msg_len);
 
 #endif
