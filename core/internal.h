@@ -215,7 +215,7 @@ void vl__plate(const vl_world *w, uint64_t step, double *z_bottom, double *vz_bo
 void vl__fail_in(vl_world *w, int pass, vl_code code, size_t slot, int64_t other_slot,
                  const char *quantity, double value, double limit);
 
-/* Observables (observe.c). */
+/* Observables (observe.c; observe.h shares the workspace between observe*.c). */
 size_t vl__obs_size(const vl_scene *s);
 void vl__obs_init(vl_world *w);
 void vl__obs_sample(vl_world *w);     /* called after a step when a sample is due */
@@ -236,6 +236,10 @@ double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double
 vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err, size_t n,
                           double rl, double rs, int *points, double *c1, double *c1_err,
                           double *chi2_dof);
+/* fit.c: num / den with independent errors; the slope of an unweighted line
+ * y = c0 + c1 x through n points, with its standard error from the scatter. */
+vl_obs_value vl__fit_ratio(vl_obs_value num, double den, double den_err);
+vl_obs_value vl__fit_line(const double *x, const double *y, size_t n);
 
 /* xoshiro256** seeded by splitmix64: small, fast, state is 4 words we hash. */
 void vl__rng_seed(uint64_t s[4], uint64_t seed);
