@@ -236,6 +236,37 @@ double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double
 vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err, size_t n,
                           double rl, double rs, int *points, double *c1, double *c1_err,
                           double *chi2_dof);
+/* Blocking analysis (blocking.c): nq quantities sampled together, per level
+ * j < levels (blocks of 2^j samples) their block means' running mean and sum
+ * of squared deviations and the pending first half of the next block, each
+ * an array [levels][nq]. Optionally the cross sums of m of them (idx), for
+ * the error of a linear combination: [levels][m (m + 1) / 2], a <= b. */
+#define VL_BLOCK_LEVELS 32      /* 2^31-sample blocks at the top: longer than any run */
+#define VL_BLOCK_MIN_BLOCKS 16  /* blocks the plateau level needs (error of the error
+                                   <= 1/sqrt(2 (16 - 1)) = 18 %), else a lower bound */
+#define VL_BLOCK_COV_MAX 130    /* quantities a covariance may hold */
+typedef struct vl_blocks {
+    size_t nq;
+    int levels;
+    double *mean, *m2, *pend;
+} vl_blocks;
+typedef struct vl_block_cov {
+    size_t m;
+    const size_t *idx; /* [m] quantity indices */
+    double *c;         /* [levels][m (m + 1) / 2] */
+} vl_block_cov;
+typedef struct vl_block_est {
+    double err;         /* standard error of the mean at the chosen level (unit of x) */
+    double tau_samples; /* integrated autocorrelation time [samples]: err^2 = 2 tau s^2 / n */
+    int level;          /* the level read, -1 with fewer than two samples */
+    uint64_t blocks;    /* blocks at that level */
+    bool lower_bound;   /* no plateau: err and tau are lower bounds */
+} vl_block_est;
+/* Adds sample n (0-based) of every quantity, x[nq]; x is used as scratch. */
+void vl__block_push(const vl_blocks *b, uint64_t n, double *x, const vl_block_cov *cov);
+/* The estimate from per-level sums of squared deviations m2[j stride]. */
+void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
+                        vl_block_est *e);
 /* fit.c: num / den with independent errors; the slope of an unweighted line
  * y = c0 + c1 x through n points, with its standard error from the scatter. */
 vl_obs_value vl__fit_ratio(vl_obs_value num, double den, double den_err);

@@ -1,0 +1,109 @@
+/* blocking.c -- the error of a time average from its own correlations
+ * (Flyvbjerg & Petersen, J. Chem. Phys. 91, 461 (1989)), kept on the fly.
+ *
+ * Level j holds the means of 2^j consecutive samples ("blocks"). Each level
+ * keeps, per quantity, a running mean and sum of squared deviations of its
+ * block means (Welford) and the first half of the block being formed above
+ * it: 3 doubles per level and quantity, VL_BLOCK_LEVELS levels, whatever
+ * the run length. After n samples level j has c_j = floor(n / 2^j) blocks
+ * and the standard error of the mean it gives is
+ *     err_j = sqrt(m2_j / (c_j (c_j - 1))).
+ * For correlated samples err_j grows with j until blocks are longer than the
+ * correlation time, then stays (the plateau). Pure numerics on caller memory:
+ * no world, no allocation. docs/errors.md gives the rule that reads the
+ * plateau (vl__block_estimate). */
+#include "internal.h"
+
+#include <math.h>
+
+void vl__block_push(const vl_blocks *b, uint64_t n, double *x, const vl_block_cov *cov)
+{
+    const size_t nq = b->nq;
+    double d_old[VL_BLOCK_COV_MAX];
+    for (int j = 0; j < b->levels; j++) {
+        /* blocks of level j once this one is in */
+        const uint64_t c = (n + 1) >> j;
+        const double inv_c = 1.0 / (double)c;
+        double *mean = b->mean + (size_t)j * nq, *m2 = b->m2 + (size_t)j * nq;
+        if (cov)
+            for (size_t a = 0; a < cov->m; a++) d_old[a] = x[cov->idx[a]] - mean[cov->idx[a]];
+        for (size_t q = 0; q < nq; q++) {
+            const double d = x[q] - mean[q];
+            mean[q] += d * inv_c;
+            m2[q] += d * (x[q] - mean[q]);
+        }
+        if (cov) {
+            /* the two-variable Welford step: C_ab += (x_a - old mean_a)(x_b - new mean_b) */
+            double *C = cov->c + (size_t)j * cov->m * (cov->m + 1) / 2;
+            size_t e = 0;
+            for (size_t a = 0; a < cov->m; a++)
+                for (size_t bb = a; bb < cov->m; bb++, e++)
+                    C[e] += d_old[a] * (x[cov->idx[bb]] - mean[cov->idx[bb]]);
+        }
+        /* the first of a pair waits; the second forms a block of level j + 1
+         * (the top level keeps its blocks of 2^(levels-1) samples) */
+        double *pend = b->pend + (size_t)j * nq;
+        if ((c & 1u) || j == b->levels - 1) {
+            for (size_t q = 0; q < nq; q++) pend[q] = x[q];
+            return;
+        }
+        for (size_t q = 0; q < nq; q++) x[q] = 0.5 * (pend[q] + x[q]);
+    }
+}
+
+/* err_j^2 from m2_j, NaN with fewer than two blocks */
+static double level_var(double m2, uint64_t c)
+{
+    return c >= 2 ? fmax(m2, 0.0) / ((double)c * (double)(c - 1)) : NAN;
+}
+
+void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
+                        vl_block_est *e)
+{
+    e->err = e->tau_samples = NAN;
+    e->level = -1;
+    e->blocks = 0;
+    e->lower_bound = true;
+    if (n < 2) return;
+    const double v0 = level_var(m2[0], n);
+    if (!(v0 > 0.0)) { /* constant: no spread at any level */
+        e->err = 0.0;
+        e->tau_samples = NAN;
+        e->level = 0;
+        e->blocks = n;
+        e->lower_bound = false;
+        return;
+    }
+    /* the plateau rule (Lee, Needs & Drummond, Phys. Rev. B 83, 245117
+     * (2011)): the lowest level whose block length B = 2^j satisfies
+     * B^3 > 2 n (err_j / err_0)^4, i.e. blocks long against the correlation
+     * time (the bias falls as 1/B) while still many (the error of the error
+     * grows as sqrt(B / n)). At least VL_BLOCK_MIN_BLOCKS blocks there, or
+     * the run is too short for its own estimate. */
+    int best = -1;
+    double most = 0.0; /* largest err_j^2 over levels with enough blocks */
+    int most_level = 0;
+    for (int j = 0; j < levels; j++) {
+        const uint64_t c = n >> j;
+        if (c < VL_BLOCK_MIN_BLOCKS) break;
+        const double v = level_var(m2[(size_t)j * stride], c);
+        if (v > most) { most = v; most_level = j; }
+        const double B = ldexp(1.0, j), g = v / v0;
+        if (best < 0 && B * B * B > 2.0 * (double)n * g * g) best = j;
+    }
+    const int j = best >= 0 ? best : most_level;
+    const double v = best >= 0 ? level_var(m2[(size_t)j * stride], n >> j) : most;
+    if (best < 0 && !(most > 0.0)) { /* fewer than VL_BLOCK_MIN_BLOCKS samples */
+        e->err = sqrt(v0);
+        e->tau_samples = 0.5;
+        e->level = 0;
+        e->blocks = n;
+        return;
+    }
+    e->err = sqrt(v);
+    /* err^2 = 2 tau_int sigma^2 / n, and err_0^2 = sigma^2 / n */
+    e->tau_samples = 0.5 * v / v0;
+    e->level = j;
+    e->blocks = n >> j;
+    e->lower_bound = best < 0;
+}
