@@ -16,8 +16,10 @@ double vl_obs_overlap_volume(double r, double rl, double rs)
 
 vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err, size_t n,
                           double rl, double rs, int *points, double *c1, double *c1_err,
-                          double *chi2_dof)
+                          double *chi2_dof, double *dc1_dlnG)
 {
+    if (dc1_dlnG)
+        for (size_t k = 0; k < n; k++) dc1_dlnG[k] = 0.0;
     double x[VL_OBS_FIT_MAX_POINTS], y[VL_OBS_FIT_MAX_POINTS], wt[VL_OBS_FIT_MAX_POINTS];
     size_t m = 0;
     const double lo = 2.0 * rl, hi = 2.0 * rl + 2.0 * rs;
@@ -50,38 +52,41 @@ vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err,
     }
     *c1_err = sqrt(cov);
     *chi2_dof = sumsq / (double)(m - 1);
+    if (dc1_dlnG) {
+        /* c1 = sum w x ln G / sum w x^2 at the final weights: cov = 1 / sum w x^2 */
+        size_t j = 0;
+        for (size_t k = 0; k < n && j < m; k++) {
+            if (!(r[k] > lo && r[k] < hi)) continue;
+            if (!(G[k] > 0.0) || !(G_err[k] > 0.0) || !isfinite(G_err[k])) continue;
+            dc1_dlnG[k] = wt[j] * x[j] * cov;
+            j++;
+        }
+    }
     return VL_OK;
 }
 
 /* num / den with the relative errors of both added in quadrature
- * (independent). */
-vl_obs_value vl__fit_ratio(vl_obs_value num, double den, double den_err)
+ * (independent); the longer correlation time, either flag. */
+vl_obs_value vl__fit_ratio(vl_obs_value num, vl_obs_value den)
 {
-    vl_obs_value v = { num.mean / den, NAN };
-    double rn = num.err / num.mean, rd = den_err / den;
+    vl_obs_value v = { num.mean / den.mean, NAN, fmax(num.tau_s, den.tau_s),
+                       fmax(num.tau_samples, den.tau_samples), num.lower_bound || den.lower_bound };
+    double rn = num.err / num.mean, rd = den.err / den.mean;
     v.err = fabs(v.mean) * sqrt(rn * rn + rd * rd);
     return v;
 }
 
-/* Unweighted straight line y = c0 + c1 x through n points: slope and its
- * standard error from the scatter (gsl_fit_linear's formulas). */
+/* Unweighted straight line y = c0 + c1 x through n points (gsl_fit_linear):
+ * the slope and its standard error from the scatter about the line. The
+ * points are taken as independent: tau and the flag are the caller's. */
 vl_obs_value vl__fit_line(const double *xs, const double *ys, size_t n)
 {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, nn = 0;
-    for (size_t l = 0; l < n; l++) {
-        const double x = xs[l], y = ys[l];
-        sx += x; sy += y; sxx += x * x; sxy += x * y; syy += y * y; nn += 1.0;
-    }
-    vl_obs_value v = { NAN, NAN };
-    if (nn < 2.0) return v;
-    double mx = sx / nn, my = sy / nn;
-    double dxx = sxx - nn * mx * mx, dxy = sxy - nn * mx * my, dyy = syy - nn * my * my;
-    if (!(dxx > 0.0)) return v;
-    v.mean = dxy / dxx;
-    if (nn > 2.0) {
-        double s2 = fmax(dyy - v.mean * dxy, 0.0) / (nn - 2.0);
-        v.err = sqrt(s2 / dxx);
-    }
+    vl_obs_value v = { NAN, NAN, NAN, NAN, 1 };
+    double c0, c1, cov00, cov01, cov11, sumsq;
+    if (n < 2 || gsl_fit_linear(xs, 1, ys, 1, n, &c0, &c1, &cov00, &cov01, &cov11, &sumsq) != 0)
+        return v;
+    if (!isfinite(c1)) return v;
+    v.mean = c1;
+    if (n > 2) v.err = sqrt(cov11);
     return v;
 }
-

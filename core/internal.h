@@ -232,10 +232,12 @@ void vl__obs_power(vl_world *w);
 void vl__obs_power_sums(const vl_world *w, double half_J[4], double *q_J);
 /* Ideal-gas expectation of the count in bin k (pair density times ring area). */
 double vl__gr_norm(size_t na, size_t nb, bool same, double lx, double ly, double bin, size_t k);
-/* The depletion fit on given bins: ln G = c1 V_ov(r), 2 rl < r < 2 rl + 2 rs. */
+/* The depletion fit on given bins: ln G = c1 V_ov(r), 2 rl < r < 2 rl + 2 rs
+ * (fit.c). dc1_dlnG (n entries, or NULL): d c1 / d ln G_k at the final
+ * weights, 0 for the bins left out. */
 vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err, size_t n,
                           double rl, double rs, int *points, double *c1, double *c1_err,
-                          double *chi2_dof);
+                          double *chi2_dof, double *dc1_dlnG);
 /* Blocking analysis (blocking.c): nq quantities sampled together, per level
  * j < levels (blocks of 2^j samples) their block means' running mean and sum
  * of squared deviations and the pending first half of the next block, each
@@ -269,7 +271,7 @@ void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
                         vl_block_est *e);
 /* fit.c: num / den with independent errors; the slope of an unweighted line
  * y = c0 + c1 x through n points, with its standard error from the scatter. */
-vl_obs_value vl__fit_ratio(vl_obs_value num, double den, double den_err);
+vl_obs_value vl__fit_ratio(vl_obs_value num, vl_obs_value den);
 vl_obs_value vl__fit_line(const double *x, const double *y, size_t n);
 
 /* xoshiro256** seeded by splitmix64: small, fast, state is 4 words we hash. */

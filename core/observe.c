@@ -11,9 +11,11 @@
  *
  * Blocked averages: every scalar observable (each G(r) bin, T, P, kurtosis,
  * segregation) is one entry q of a vector. Per sample its value is added to
- * cur[q]; after block_samples samples the block mean cur/B is folded into
- * s1[q] and s2[q]. The mean over all samples is (B s1 + cur)/samples, the
- * error the spread of the block means. */
+ * cur[q], and at the end of the sample the vector goes into the blocking
+ * analysis (blocking.c), which keeps the mean and, level by level, the
+ * spread of means of 2^j samples; the error is read from those at the
+ * plateau. The depletion fit's window bins, P and P_small also keep their
+ * cross sums, for the fit's error. */
 #include "observe.h"
 
 #include <math.h>
@@ -63,13 +65,32 @@ void vl__obs_layout(const vl_scene *s, obs_layout *L)
     if (m->pressure) { L->q_P = (long)q; q += 2; }
     if (m->segregation) { L->q_seg = (long)q; q += 2; }
     L->nq = q;
+    if (m->depletion_fit && L->q_gr >= 0 && L->q_P >= 0 && s->n_species > 1) {
+        /* the bins vl_obs_get_depletion hands the fit: centres in [2 r_L, 2 r_L + 2 r_s) */
+        const double rl = s->species[LARGE].radius_m, rs = s->species[SMALL].radius_m;
+        const double bin = m->gr_bin_m;
+        L->win_k0 = (size_t)floor(2.0 * rl / bin);
+        for (size_t k = L->win_k0; k < L->gr_bins && L->win_n < VL_OBS_FIT_MAX_POINTS; k++) {
+            if (bin * ((double)k + 0.5) >= 2.0 * rl + 2.0 * rs) break;
+            L->win_n++;
+        }
+        if (L->win_n + 2 <= VL_BLOCK_COV_MAX) L->cov_m = L->win_n + 2;
+    }
+    L->drift = m->drag_count > 0;
     L->gather = m->gr != VL_GR_NONE || m->segregation;
     if (m->msd || m->drag_count > 0) vl__msd_lags(m->msd_points, &L->lags, &L->levels);
     L->series = (size_t)m->series_points;
     size_t off = up(sizeof(obs_head));
+    const size_t lq = (size_t)VL_BLOCK_LEVELS * q, ld = L->drift ? VL_BLOCK_LEVELS : 0;
     L->o_cur = off; off = up(off + q * sizeof(double));
-    L->o_s1 = off; off = up(off + q * sizeof(double));
-    L->o_s2 = off; off = up(off + q * sizeof(double));
+    L->o_bmean = off; off = up(off + lq * sizeof(double));
+    L->o_bm2 = off; off = up(off + lq * sizeof(double));
+    L->o_bpend = off; off = up(off + lq * sizeof(double));
+    L->o_cov = off;
+    off = up(off + (size_t)VL_BLOCK_LEVELS * L->cov_m * (L->cov_m + 1) / 2 * sizeof(double));
+    L->o_dmean = off; off = up(off + ld * sizeof(double));
+    L->o_dm2 = off; off = up(off + ld * sizeof(double));
+    L->o_dpend = off; off = up(off + ld * sizeof(double));
     L->o_vhist = off; off = up(off + (size_t)s->n_species * L->vbins * sizeof(double));
     /* the projected positions a sample gathers live in the engine's scratch
      * (free between steps): 2 n doubles of its 6 n */
@@ -233,19 +254,14 @@ void vl__obs_sample(vl_world *w)
     if (L.lags) vl__msd_sample(w, &L);
     if (m->energy) vl__energy_sample(w, row);
 
-    H->samples++;
-    if (L.nq && ++H->block_fill == (uint64_t)m->block_samples) {
-        double *s1 = PTR(w, L.o_s1, double), *s2 = PTR(w, L.o_s2, double);
-        const double inv_b = 1.0 / (double)m->block_samples;
-        for (size_t q = 0; q < L.nq; q++) {
-            double mean = cur[q] * inv_b;
-            s1[q] += mean;
-            s2[q] += mean * mean;
-            cur[q] = 0.0;
-        }
-        H->block_fill = 0;
-        H->blocks++;
+    if (L.nq) {
+        vl_blocks b = vl__obs_blocks(w, &L);
+        vl_block_cov cov;
+        size_t idx[VL_BLOCK_COV_MAX];
+        vl__block_push(&b, H->samples, cur, vl__obs_cov(w, &L, &cov, idx));
+        memset(cur, 0, L.nq * sizeof(double));
     }
+    H->samples++;
     if (series_due(w, &L)) {
         size_t r = (size_t)H->series_len++;
         for (int c = 0; c < VL_COL_COUNT; c++) series_col(w, &L, c)[r] = row[c];
@@ -254,23 +270,41 @@ void vl__obs_sample(vl_world *w)
 
 /* ------------------------------------------------------------------ pulls */
 
-/* Mean and standard error of blocked quantity q. */
+vl_blocks vl__obs_blocks(const vl_world *w, const obs_layout *L)
+{
+    vl_blocks b = { L->nq, VL_BLOCK_LEVELS, PTR(w, L->o_bmean, double), PTR(w, L->o_bm2, double),
+                    PTR(w, L->o_bpend, double) };
+    return b;
+}
+
+const vl_block_cov *vl__obs_cov(const vl_world *w, const obs_layout *L, vl_block_cov *cov,
+                                size_t idx[VL_BLOCK_COV_MAX])
+{
+    if (!L->cov_m) return NULL;
+    for (size_t a = 0; a < L->win_n; a++) idx[a] = (size_t)L->q_gr + L->win_k0 + a; /* LL */
+    idx[L->win_n] = (size_t)L->q_P;
+    idx[L->win_n + 1] = (size_t)L->q_P + 1;
+    cov->m = L->cov_m;
+    cov->idx = idx;
+    cov->c = PTR(w, L->o_cov, double);
+    return cov;
+}
+
+vl_obs_value vl__obs_value(const vl_world *w, double mean, const vl_block_est *e)
+{
+    const double dt_s = (double)w->scene.measure.sample_every * w->dt;
+    vl_obs_value v = { mean, e->err, e->tau_samples * dt_s, e->tau_samples, e->lower_bound };
+    return v;
+}
+
 vl_obs_value vl__obs_blocked(const vl_world *w, const obs_layout *L, long q)
 {
     const obs_head *H = head(w);
-    vl_obs_value v = { NAN, NAN };
+    vl_obs_value v = { NAN, NAN, NAN, NAN, 1 };
     if (q < 0 || H->samples == 0) return v;
-    const double B = (double)w->scene.measure.block_samples;
-    const double *cur = PTR(w, L->o_cur, double), *s1 = PTR(w, L->o_s1, double),
-                 *s2 = PTR(w, L->o_s2, double);
-    v.mean = (B * s1[q] + cur[q]) / (double)H->samples;
-    double nb = (double)H->blocks;
-    if (nb >= 2.0) {
-        double mb = s1[q] / nb;
-        double var = (s2[q] / nb - mb * mb) * nb / (nb - 1.0);
-        v.err = sqrt(fmax(var, 0.0) / nb);
-    }
-    return v;
+    vl_block_est e;
+    vl__block_estimate(PTR(w, L->o_bm2, double) + q, L->nq, VL_BLOCK_LEVELS, H->samples, &e);
+    return vl__obs_value(w, PTR(w, L->o_bmean, double)[q], &e);
 }
 
 vl_code vl_obs_get_temperature(const vl_world *w, int k, vl_obs_temperature *out)
@@ -315,7 +349,10 @@ vl_code vl_obs_get_pressure(const vl_world *w, vl_obs_pressure *out)
     if (!layout_of(w, &L) || L.q_P < 0) return VL_ERR_INPUT;
     out->P_Pa = vl__obs_blocked(w, &L, L.q_P);
     out->P_small_Pa = vl__obs_blocked(w, &L, L.q_P + 1);
-    if (L.ns < 2) out->P_small_Pa.mean = out->P_small_Pa.err = NAN;
+    if (L.ns < 2) {
+        const vl_obs_value nan = { NAN, NAN, NAN, NAN, 1 };
+        out->P_small_Pa = nan;
+    }
     return VL_OK;
 }
 

@@ -13,8 +13,6 @@ enum { EN_PAIRS = 0, EN_PLATE_REL, EN_DRIVE, EN_DRAG, ENERGY_CLASSES };
 
 typedef struct obs_head {
     uint64_t samples;         /* since init or reset */
-    uint64_t block_fill;      /* samples in the current block */
-    uint64_t blocks;          /* completed blocks */
     uint64_t series_len;      /* rows kept */
     uint64_t series_stride;   /* samples between kept rows */
     uint64_t series_seen;     /* samples offered to the series */
@@ -46,13 +44,18 @@ typedef struct obs_layout {
     /* quantity indices into the blocked vector, -1 when off */
     long q_gr, q_T, q_kurt, q_P, q_seg;
     size_t nq;
+    /* the depletion fit's window: LL bins [win_k0, win_k0 + win_n); with
+     * cov_m = win_n + 2 (the bins, P, P_small) their cross sums per level are
+     * kept (0: window too wide, see VL_BLOCK_COV_MAX) */
+    size_t win_k0, win_n, cov_m;
+    bool drift;                   /* the tagged spheres' drift velocity, blocked on its own */
     size_t vbins;                 /* velocity histogram bins per species, 0 when off */
     size_t lags;                  /* MSD lags, 0 when off (see lag_samples) */
     int levels;                   /* MSD levels of VL_MSD_SLOTS positions each */
     size_t series;                /* series capacity */
     bool gather;                  /* projected positions gathered per sample */
     /* byte offsets */
-    size_t o_cur, o_s1, o_s2, o_vhist, o_gstart, o_parent, o_ring, o_lag, o_series;
+    size_t o_cur, o_bmean, o_bm2, o_bpend, o_cov, o_dmean, o_dm2, o_dpend, o_vhist, o_gstart, o_parent, o_ring, o_lag, o_series;
 } obs_layout;
 
 enum { LAG_CNT = 0, LAG_SXX_U, LAG_CNT_T, LAG_SX_T, LAG_SXX_T, LAG_SYY_T, LAG_FIELDS };
@@ -72,8 +75,16 @@ static inline bool layout_of(const vl_world *w, obs_layout *L)
     vl__obs_layout(&w->scene, L);
     return L->bytes > 0;
 }
-/* Mean and standard error of blocked quantity q. */
+/* Mean, standard error, correlation time and flag of blocked quantity q. */
 vl_obs_value vl__obs_blocked(const vl_world *w, const obs_layout *L, long q);
+/* The blocked vector's accumulators, and the window's cross sums (idx[cov_m]
+ * filled; returns NULL when they are not kept). */
+vl_blocks vl__obs_blocks(const vl_world *w, const obs_layout *L);
+const vl_block_cov *vl__obs_cov(const vl_world *w, const obs_layout *L, vl_block_cov *cov,
+                                size_t idx[VL_BLOCK_COV_MAX]);
+/* A blocking estimate as a value: the error, its time in samples and
+ * seconds (samples sample_every dt apart), the flag. */
+vl_obs_value vl__obs_value(const vl_world *w, double mean, const vl_block_est *e);
 
 /* observe_pairs.c: projected points and their grid, filled by vl__pairs_gather */
 typedef struct obs_grid {

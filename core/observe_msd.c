@@ -100,6 +100,19 @@ void vl__msd_sample(vl_world *w, const obs_layout *L)
         }
         first = end;
     }
+    if (L->drift && t >= 1) {
+        /* the tagged spheres' mean x velocity since the last sample, blocked on
+         * its own (sample t - 1 of its series): its average is v_term */
+        const double *now = ring + H->level_head[0] * nl * 2;
+        const double *prev = ring + ((H->level_head[0] + VL_MSD_SLOTS - 1) % VL_MSD_SLOTS) * nl * 2;
+        const double dt_s = (double)w->scene.measure.sample_every * w->dt;
+        double sum = 0.0;
+        for (size_t k = 0; k < tagged; k++) sum += now[2 * k] - prev[2 * k];
+        double u = sum / ((double)tagged * dt_s);
+        vl_blocks b = { 1, VL_BLOCK_LEVELS, PTR(w, L->o_dmean, double), PTR(w, L->o_dm2, double),
+                        PTR(w, L->o_dpend, double) };
+        vl__block_push(&b, t - 1, &u, NULL);
+    }
 }
 
 /* ------------------------------------------------------------------ pulls */
@@ -186,26 +199,26 @@ vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out)
     out->fit_from_s = l0 < len ? dt_s * (double)lag_samples(l0) : NAN;
     out->fit_to_s = len ? dt_s * (double)lag_samples(len - 1) : NAN;
     vl_obs_value s = slope_of(lag, l0, len, dt_s, 0);
+    const vl_obs_value nan = { NAN, NAN, NAN, NAN, 1 };
+    out->D_m2_s = nan;
     out->D_m2_s.mean = 0.5 * s.mean;
-    out->D_m2_s.err = 0.5 * s.err;
+    out->D_m2_s.err = 0.5 * s.err; /* the lags share origins: a lower bound */
     out->F_N = w->param[VL_PARAM_DRAG_FORCE];
-    vl_obs_value nan = { NAN, NAN };
     out->v_term_m_s = out->k_drag_kg_s = out->T_FD_J = nan;
-    if (w->scene.measure.drag_count > 0) {
-        vl_obs_value v = slope_of(lag, l0, len, dt_s, 1);
-        /* the mean drift over all origins is in effect the net displacement
-         * over the record divided by its duration, so its error is the
-         * diffusive spread sqrt(2 D / (T_record n_tagged)), not the scatter
-         * of the correlated lags about the line */
-        const double record_s = dt_s * (double)(head(w)->samples > 0 ? head(w)->samples - 1 : 0);
-        v.err = sqrt(2.0 * fabs(out->D_m2_s.mean) /
-                     (record_s * (double)w->scene.measure.drag_count));
+    const obs_head *H = head(w);
+    if (L.drift && H->msd_samples >= 2) {
+        vl_block_est e;
+        vl__block_estimate(PTR(w, L.o_dm2, double), 1, VL_BLOCK_LEVELS, H->msd_samples - 1, &e);
+        const vl_obs_value v = vl__obs_value(w, PTR(w, L.o_dmean, double)[0], &e);
         out->v_term_m_s = v;
-        double rv = v.err / v.mean;
+        out->k_drag_kg_s = v;
         out->k_drag_kg_s.mean = out->F_N / v.mean;
-        out->k_drag_kg_s.err = fabs(out->k_drag_kg_s.mean * rv);
-        out->T_FD_J = vl__fit_ratio(out->D_m2_s, v.mean / out->F_N, v.err / fabs(out->F_N));
+        out->k_drag_kg_s.err = fabs(out->k_drag_kg_s.mean * v.err / v.mean);
+        /* T_FD = D F / v_term */
+        vl_obs_value mob = v; /* v_term / F [m/(N s)] */
+        mob.mean = v.mean / out->F_N;
+        mob.err = v.err / fabs(out->F_N);
+        out->T_FD_J = vl__fit_ratio(out->D_m2_s, mob);
     }
     return VL_OK;
 }
-

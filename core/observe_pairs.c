@@ -299,34 +299,102 @@ vl_code vl_obs_get_gr(const vl_world *w, int a, int b, double *r, double *G, dou
     return VL_OK;
 }
 
+vl_code vl_obs_get_gr_bin(const vl_world *w, int a, int b, size_t k, vl_obs_value *G)
+{
+    obs_layout L;
+    if (!layout_of(w, &L) || L.q_gr < 0) return VL_ERR_INPUT;
+    int p = gr_pair_index(&L, a, b);
+    if (p < 0 || k >= L.gr_bins) return VL_ERR_INPUT;
+    size_t na = (size_t)vl_scene_count(&w->scene, a < b ? a : b);
+    size_t nb = (size_t)vl_scene_count(&w->scene, a < b ? b : a);
+    double norm = vl__gr_norm(na, nb, a == b, w->lx, w->ly, w->scene.measure.gr_bin_m, k);
+    *G = vl__obs_blocked(w, &L, L.q_gr + (long)((size_t)p * L.gr_bins + k));
+    G->mean = norm > 0.0 ? G->mean / norm : NAN;
+    G->err = norm > 0.0 ? G->err / norm : NAN;
+    return VL_OK;
+}
+
+/* The error of a linear function sum_a coef[a] mean_a of the window's
+ * quantities (vl__obs_cov's order: the bins, P, P_small), from their cross
+ * sums level by level. */
+static vl_obs_value linear_error(const vl_world *w, const obs_layout *L, const double *coef,
+                                 double mean)
+{
+    const double *C = PTR(w, L->o_cov, double);
+    const size_t m = L->cov_m, per = m * (m + 1) / 2;
+    double m2[VL_BLOCK_LEVELS];
+    for (int j = 0; j < VL_BLOCK_LEVELS; j++) {
+        const double *Cj = C + (size_t)j * per;
+        double sum = 0.0;
+        size_t e = 0;
+        for (size_t a = 0; a < m; a++)
+            for (size_t b = a; b < m; b++, e++)
+                sum += (a == b ? 1.0 : 2.0) * coef[a] * coef[b] * Cj[e];
+        m2[j] = sum;
+    }
+    vl_block_est est;
+    vl__block_estimate(m2, 1, VL_BLOCK_LEVELS, head(w)->samples, &est);
+    return vl__obs_value(w, mean, &est);
+}
+
 vl_code vl_obs_get_depletion(const vl_world *w, vl_obs_fit *out)
 {
     obs_layout L;
     if (!layout_of(w, &L) || !w->scene.measure.depletion_fit || L.q_gr < 0 || L.q_P < 0)
         return VL_ERR_INPUT;
     double r[VL_OBS_FIT_MAX_POINTS], G[VL_OBS_FIT_MAX_POINTS], E[VL_OBS_FIT_MAX_POINTS];
+    double h[VL_OBS_FIT_MAX_POINTS], dc1[VL_OBS_FIT_MAX_POINTS];
     const double rl = w->species_radius[LARGE], rs = w->species_radius[SMALL];
     const double bin = w->scene.measure.gr_bin_m;
     size_t na = (size_t)vl_scene_count(&w->scene, LARGE);
     /* only the window's bins: copy them out of the blocked vector */
-    size_t k0 = (size_t)floor(2.0 * rl / bin), m = 0;
-    for (size_t k = k0; k < L.gr_bins && m < VL_OBS_FIT_MAX_POINTS; k++) {
-        double rc = bin * ((double)k + 0.5);
-        if (rc >= 2.0 * rl + 2.0 * rs) break;
+    const size_t m = L.win_n;
+    for (size_t a = 0; a < m; a++) {
+        const size_t k = L.win_k0 + a;
         double norm = vl__gr_norm(na, na, true, w->lx, w->ly, bin, k);
         vl_obs_value v = vl__obs_blocked(w, &L, L.q_gr + (long)k); /* pair 0 is LL */
-        r[m] = rc;
-        G[m] = v.mean / norm;
-        E[m] = v.err / norm;
-        m++;
+        r[a] = bin * ((double)k + 0.5);
+        h[a] = v.mean; /* pairs per sample */
+        G[a] = v.mean / norm;
+        E[a] = v.err / norm;
     }
     memset(out, 0, sizeof *out);
     vl_code c = vl__depletion_fit(r, G, E, m, rl, rs, &out->points, &out->P_over_T_m3,
-                                  &out->P_over_T_err_m3, &out->chi2_dof);
-    vl_obs_pressure P = { { NAN, NAN }, { NAN, NAN } };
+                                  &out->P_over_T_fit_err_m3, &out->chi2_dof, dc1);
+    vl_obs_pressure P;
     vl_obs_get_pressure(w, &P);
-    out->T_dep_J = vl__fit_ratio(P.P_small_Pa, out->P_over_T_m3, out->P_over_T_err_m3);
-    out->T_dep_total_J = vl__fit_ratio(P.P_Pa, out->P_over_T_m3, out->P_over_T_err_m3);
+    const double c1 = out->P_over_T_m3;
+    if (c == VL_OK && L.cov_m) {
+        /* delta method on the time averages: d c1 = sum dc1_k d h_k / h_k, and
+         * T = P_s / c1 gives dT = dP_s / c1 - P_s dc1 / c1^2 */
+        double coef[VL_BLOCK_COV_MAX] = { 0 }, ct[VL_BLOCK_COV_MAX], ctt[VL_BLOCK_COV_MAX];
+        for (size_t a = 0; a < m; a++) coef[a] = h[a] > 0.0 ? dc1[a] / h[a] : 0.0;
+        coef[m] = coef[m + 1] = 0.0;
+        vl_obs_value f = linear_error(w, &L, coef, c1);
+        out->P_over_T_err_m3 = f.err;
+        out->P_over_T_tau_s = f.tau_s;
+        out->P_over_T_lower_bound = f.lower_bound;
+        for (size_t a = 0; a < m + 2; a++) {
+            ct[a] = -P.P_small_Pa.mean / (c1 * c1) * coef[a];
+            ctt[a] = -P.P_Pa.mean / (c1 * c1) * coef[a];
+        }
+        ct[m + 1] = 1.0 / c1;
+        ctt[m] = 1.0 / c1;
+        out->T_dep_J = linear_error(w, &L, ct, P.P_small_Pa.mean / c1);
+        out->T_dep_total_J = linear_error(w, &L, ctt, P.P_Pa.mean / c1);
+        /* a lower bound on P/T's error leaves T_dep's one too */
+        out->T_dep_J.lower_bound |= f.lower_bound;
+        out->T_dep_total_J.lower_bound |= f.lower_bound;
+        if (L.ns < 2) out->T_dep_J = P.P_small_Pa;
+        return VL_OK;
+    }
+    /* no cross sums kept, or no fit yet: the fit's own error, a lower bound */
+    out->P_over_T_err_m3 = out->P_over_T_fit_err_m3;
+    out->P_over_T_tau_s = NAN;
+    out->P_over_T_lower_bound = 1;
+    const vl_obs_value pt = { c1, out->P_over_T_fit_err_m3, NAN, NAN, 1 };
+    out->T_dep_J = vl__fit_ratio(P.P_small_Pa, pt);
+    out->T_dep_total_J = vl__fit_ratio(P.P_Pa, pt);
     return c == VL_ERR_INPUT ? VL_OK : c; /* too few points yet: NaN, not an error */
 }
 

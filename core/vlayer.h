@@ -31,7 +31,7 @@ extern "C" {
 #define VL_VERSION "0.1.0"
 /* Bumped whenever the world memory layout, the snapshot format or what the
  * state hash covers changes (recordings carry hashes). */
-#define VL_LAYOUT_VERSION 8u
+#define VL_LAYOUT_VERSION 9u
 
 /* The compiler flags that decide the core's arithmetic, as the core was
  * built (same binary, scene and seed give the same bits; other flags may not). */
@@ -123,7 +123,7 @@ typedef struct vl_measure {
     int64_t sample_every;    /* steps between samples [steps] */
     double drag_force_N;     /* constant force along +x on tagged large spheres [N] */
     int64_t drag_count;      /* number of tagged large spheres (first ids of species 0) */
-    int block_samples;       /* samples per block for the error bars (block averages) [1] */
+    int block_samples;       /* unused (errors come from blocking, docs/errors.md) [1] */
     int series_points;       /* capacity of the time series; when full, every other point
                                 is dropped and the spacing doubles [1] */
     double fit_after_s;      /* D and v_term are fitted over lags >= this [s];
@@ -318,19 +318,24 @@ void vl_world_energy(const vl_world *w, double *kinetic_J, double *potential_J);
  * workspace and costs nothing per step; its pull returns VL_ERR_INPUT.
  * Accumulators are part of the world block: a snapshot resumes them exactly.
  *
- * Error bars: samples are grouped in blocks of `block_samples`; an error is
- * the standard error of the mean from the spread of the block means (NaN
- * until two blocks are complete). Choose blocks longer than the correlation
- * time of the quantity, or the errors come out too small.
+ * Error bars come from each quantity's own correlations: a blocking analysis
+ * (Flyvbjerg-Petersen, kept while sampling in fixed memory) read at its
+ * plateau by a stated rule (docs/errors.md). With the error come the
+ * integrated autocorrelation time tau (err^2 = 2 tau s^2 / n for n samples
+ * of spread s) and a flag: a run too short for a plateau gives an error and
+ * a tau that are lower bounds, and says so.
  *
  * Species 0 is "large" (L), species 1 "small" (s). */
 
 #define VL_OBS_FIT_MAX_POINTS 1000 /* G(r) bins the depletion-fit window may hold */
 
-/* A mean and its standard error (same unit). */
+/* A time average, its standard error (same unit) and its correlation time. */
 typedef struct vl_obs_value {
     double mean;
-    double err;  /* NaN when fewer than two blocks are complete */
+    double err;         /* standard error of the mean; NaN with fewer than two samples */
+    double tau_s;       /* integrated autocorrelation time [s] (1/2 sample when uncorrelated) */
+    double tau_samples; /* the same in samples [1] */
+    int lower_bound;    /* 1: too short for a plateau, err and tau are lower bounds */
 } vl_obs_value;
 
 /* "Clear statistics": forgets every accumulated sample (G, T, P, vdist, MSD
@@ -347,6 +352,8 @@ size_t vl_obs_gr_bins(const vl_world *w);             /* 0 when G(r) is off */
 /* Fills n = vl_obs_gr_bins() entries: bin centre r [m], G [1], its error [1].
  * Any output pointer may be NULL. VL_ERR_INPUT when the pair is not measured. */
 vl_code vl_obs_get_gr(const vl_world *w, int a, int b, double *r_m, double *G, double *G_err, size_t n);
+/* One bin k of G_ab with its error, correlation time and flag. */
+vl_code vl_obs_get_gr_bin(const vl_world *w, int a, int b, size_t k, vl_obs_value *G);
 
 /* ---- Granular temperatures of one species (lab frame). */
 typedef struct vl_obs_temperature {
@@ -382,13 +389,21 @@ vl_code vl_obs_get_pressure(const vl_world *w, vl_obs_pressure *out);
 
 /* ---- Depletion fit: ln G_LL(r) = (P/T) V_ov(r) over 2 r_L < r < 2 r_L + 2 r_s,
  * V_ov(r) = (4 pi/3) R^3 [1 - 3r/(4R) + r^3/(16 R^3)], R = r_L + r_s;
- * weighted least squares through the origin (weights G^2/err^2), bins with
- * G > 0 and a finite error only. T_dep = P_small / (P/T), and with the total
- * pressure. Errors of T_dep combine those of P and P/T as independent. */
+ * weighted least squares through the origin (gsl_fit_wmul, weights G^2/err^2
+ * from each bin's own blocking error), bins with G > 0 and a finite error
+ * only. T_dep = P_small / (P/T), and with the total pressure. The errors of
+ * P/T and T_dep are those of the fit as a linear function of the bins' and
+ * the pressures' time averages, blocked with their cross correlations (the
+ * bins of one configuration move together); when the window has more bins
+ * than that keeps (VL_BLOCK_COV_MAX - 2), the fit's own error, flagged. */
 typedef struct vl_obs_fit {
     int points;                 /* bins used */
     double P_over_T_m3;         /* fitted P/T [1/m^3] */
     double P_over_T_err_m3;     /* its standard error [1/m^3] */
+    double P_over_T_tau_s;      /* its correlation time [s] */
+    int P_over_T_lower_bound;   /* 1: the error is a lower bound */
+    double P_over_T_fit_err_m3; /* the fit's error from the weights, bins taken as
+                                   independent [1/m^3] */
     double chi2_dof;            /* chi^2 / (points - 1) [1] */
     vl_obs_value T_dep_J;       /* P_small / (P/T) [J] */
     vl_obs_value T_dep_total_J; /* P / (P/T) [J] */
@@ -412,14 +427,17 @@ vl_code vl_obs_get_msd(const vl_world *w, double *tau_s, double *msd_m2, double 
 typedef struct vl_obs_diffusion {
     double fit_from_s, fit_to_s; /* lag window of both fits [s] */
     vl_obs_value D_m2_s;         /* slope of msd / 2 (line with intercept) [m^2/s] */
-    vl_obs_value v_term_m_s;     /* slope of drift [m/s]; NaN without tagged spheres */
+    vl_obs_value v_term_m_s;     /* mean drift velocity along x [m/s]; NaN without tagged spheres */
     double F_N;                  /* drag force now [N] */
     vl_obs_value k_drag_kg_s;    /* F / v_term [kg/s] */
     vl_obs_value T_FD_J;         /* D F / v_term [J] */
 } vl_obs_diffusion;
-/* D's error is the fit's standard error from the scatter about the line
- * (lags share origins, so it understates the true error); v_term's is the
- * diffusive spread of the drift, sqrt(2 D / (record duration n_tagged)). */
+/* v_term is the time average of the tagged spheres' mean x velocity between
+ * samples (net displacement / record), its error from its own blocking. D is
+ * the slope of a line fitted to the msd (gsl_fit_linear); its error is the
+ * fit's from the scatter about the line, which the lags' shared origins make
+ * too small: it is always flagged a lower bound, and so is T_FD's, which
+ * contains it. */
 vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out);
 
 /* ---- Energy balance since the first sample after init or reset (lab frame).

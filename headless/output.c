@@ -190,57 +190,83 @@ static void json_scene(FILE *f, const char *text)
     fprintf(f, "%s\n  },\n", in_section ? "}" : "");
 }
 
+/* The scalars of the manifest: each a time average with its error,
+ * correlation time and lower-bound flag (NaN / null when not measured). */
 typedef struct measured {
-    double T_s, T_L, Tz_s, Tz_L, T_s_err, T_L_err;
-    double P, P_small, P_err, P_small_err;
-    double P_over_T, P_over_T_err, chi2, T_dep, T_dep_err, T_dep_total, fit_points;
-    double D_L, D_L_err, v_term, v_term_err, k_drag, T_FD, T_FD_err;
-    double seg, seg_avg, seg_neighbours;
+    vl_obs_value T_s, T_L, Tz_s, Tz_L, P, P_small, P_over_T, T_dep, T_dep_total;
+    vl_obs_value D_L, v_term, k_drag, T_FD, seg_avg, kurt_s, kurt_L, G_LL_contact;
+    double G_LL_contact_r, chi2, P_over_T_fit_err, fit_points;
+    double seg, seg_neighbours;
     double residual, dissipated, work_plates;
 } measured;
 
 static void measure(const vl_world *w, measured *m)
 {
-    double nan = NAN;
-    m->T_s = m->T_L = m->Tz_s = m->Tz_L = m->T_s_err = m->T_L_err = nan;
-    m->P = m->P_small = m->P_err = m->P_small_err = nan;
-    m->P_over_T = m->P_over_T_err = m->chi2 = m->T_dep = m->T_dep_err = m->T_dep_total = nan;
-    m->fit_points = nan;
-    m->D_L = m->D_L_err = m->v_term = m->v_term_err = m->k_drag = m->T_FD = m->T_FD_err = nan;
-    m->seg = m->seg_avg = m->seg_neighbours = nan;
+    const double nan = NAN;
+    const vl_obs_value none = { NAN, NAN, NAN, NAN, 0 };
+    const vl_scene *s = vl_world_scene(w);
+    m->T_s = m->T_L = m->Tz_s = m->Tz_L = m->P = m->P_small = m->P_over_T = none;
+    m->T_dep = m->T_dep_total = m->D_L = m->v_term = m->k_drag = m->T_FD = none;
+    m->seg_avg = m->kurt_s = m->kurt_L = m->G_LL_contact = none;
+    m->G_LL_contact_r = m->chi2 = m->P_over_T_fit_err = m->fit_points = nan;
+    m->seg = m->seg_neighbours = nan;
     m->residual = m->dissipated = m->work_plates = nan;
     vl_obs_temperature t;
-    if (vl_obs_get_temperature(w, 0, &t) == VL_OK) {
-        m->T_L = t.T_J.mean; m->T_L_err = t.T_J.err; m->Tz_L = t.Tz_J.mean;
+    if (vl_obs_get_temperature(w, 0, &t) == VL_OK) { m->T_L = t.T_J; m->Tz_L = t.Tz_J; }
+    if (s->n_species > 1 && vl_obs_get_temperature(w, 1, &t) == VL_OK) {
+        m->T_s = t.T_J; m->Tz_s = t.Tz_J;
     }
-    if (vl_world_scene(w)->n_species > 1 && vl_obs_get_temperature(w, 1, &t) == VL_OK) {
-        m->T_s = t.T_J.mean; m->T_s_err = t.T_J.err; m->Tz_s = t.Tz_J.mean;
-    }
+    vl_obs_vdist_info vi;
+    if (vl_obs_get_vdist(w, 0, NULL, NULL, NULL, NULL, 0, &vi) == VL_OK) m->kurt_L = vi.kurtosis;
+    if (s->n_species > 1 && vl_obs_get_vdist(w, 1, NULL, NULL, NULL, NULL, 0, &vi) == VL_OK)
+        m->kurt_s = vi.kurtosis;
     vl_obs_pressure p;
-    if (vl_obs_get_pressure(w, &p) == VL_OK) {
-        m->P = p.P_Pa.mean; m->P_err = p.P_Pa.err;
-        m->P_small = p.P_small_Pa.mean; m->P_small_err = p.P_small_Pa.err;
+    if (vl_obs_get_pressure(w, &p) == VL_OK) { m->P = p.P_Pa; m->P_small = p.P_small_Pa; }
+    /* G_LL at contact: the first bin whose centre is beyond 2 r_L */
+    size_t nb = vl_obs_gr_bins(w);
+    if (nb > 0) {
+        const double bin = s->measure.gr_bin_m, contact = 2.0 * s->species[0].radius_m;
+        size_t k = (size_t)floor(contact / bin);
+        if (bin * ((double)k + 0.5) <= contact) k++;
+        if (k < nb && vl_obs_get_gr_bin(w, 0, 0, k, &m->G_LL_contact) == VL_OK)
+            m->G_LL_contact_r = bin * ((double)k + 0.5);
     }
     vl_obs_fit fit;
     if (vl_obs_get_depletion(w, &fit) == VL_OK) {
-        m->P_over_T = fit.P_over_T_m3; m->P_over_T_err = fit.P_over_T_err_m3;
-        m->chi2 = fit.chi2_dof; m->T_dep = fit.T_dep_J.mean; m->T_dep_err = fit.T_dep_J.err;
-        m->T_dep_total = fit.T_dep_total_J.mean; m->fit_points = fit.points;
+        const vl_obs_value pt = { fit.P_over_T_m3, fit.P_over_T_err_m3, fit.P_over_T_tau_s, NAN,
+                                  fit.P_over_T_lower_bound };
+        m->P_over_T = pt;
+        m->P_over_T_fit_err = fit.P_over_T_fit_err_m3;
+        m->chi2 = fit.chi2_dof;
+        m->T_dep = fit.T_dep_J;
+        m->T_dep_total = fit.T_dep_total_J;
+        m->fit_points = fit.points;
     }
     vl_obs_diffusion d;
     if (vl_obs_get_diffusion(w, &d) == VL_OK) {
-        m->D_L = d.D_m2_s.mean; m->D_L_err = d.D_m2_s.err;
-        m->v_term = d.v_term_m_s.mean; m->v_term_err = d.v_term_m_s.err;
-        m->k_drag = d.k_drag_kg_s.mean; m->T_FD = d.T_FD_J.mean; m->T_FD_err = d.T_FD_J.err;
+        m->D_L = d.D_m2_s; m->v_term = d.v_term_m_s; m->k_drag = d.k_drag_kg_s; m->T_FD = d.T_FD_J;
     }
     vl_obs_segregation sg;
     if (vl_obs_get_segregation(w, &sg) == VL_OK) {
-        m->seg = sg.fraction; m->seg_avg = sg.fraction_avg.mean; m->seg_neighbours = sg.neighbours;
+        m->seg = sg.fraction; m->seg_avg = sg.fraction_avg; m->seg_neighbours = sg.neighbours;
     }
     vl_obs_energy en;
     if (vl_obs_get_energy(w, &en) == VL_OK) {
         m->residual = en.residual_J; m->dissipated = en.dissipated_J; m->work_plates = en.work_plates_J;
     }
+}
+
+/* "X", "X_err", "X_tau_s", "X_err_lower_bound" (docs/errors.md). */
+static void json_value(FILE *f, const char *key, vl_obs_value v)
+{
+    char k[64];
+    json_num(f, key, v.mean, 1);
+    snprintf(k, sizeof k, "%s_err", key);
+    json_num(f, k, v.err, 1);
+    snprintf(k, sizeof k, "%s_tau_s", key);
+    json_num(f, k, v.tau_s, 1);
+    if (isfinite(v.mean)) fprintf(f, "  \"%s_err_lower_bound\": %s,\n", key, v.lower_bound ? "true" : "false");
+    else fprintf(f, "  \"%s_err_lower_bound\": null,\n", key);
 }
 
 static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const char **files,
@@ -282,20 +308,27 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     json_num(f, "particle_steps_per_s", r->rate, 1);
     fprintf(f, "  \"threads\": %d,\n", s->threads);
     fprintf(f, "  \"samples\": %" PRIu64 ",\n", vl_obs_samples(w));
-    json_num(f, "T_s", m.T_s, 1); json_num(f, "T_s_err", m.T_s_err, 1);
-    json_num(f, "T_L", m.T_L, 1); json_num(f, "T_L_err", m.T_L_err, 1);
-    json_num(f, "Tz_s", m.Tz_s, 1); json_num(f, "Tz_L", m.Tz_L, 1);
-    json_num(f, "P", m.P, 1); json_num(f, "P_err", m.P_err, 1);
-    json_num(f, "P_small", m.P_small, 1); json_num(f, "P_small_err", m.P_small_err, 1);
-    json_num(f, "P_over_T", m.P_over_T, 1); json_num(f, "P_over_T_err", m.P_over_T_err, 1);
+    json_value(f, "T_s", m.T_s);
+    json_value(f, "T_L", m.T_L);
+    json_value(f, "Tz_s", m.Tz_s);
+    json_value(f, "Tz_L", m.Tz_L);
+    json_value(f, "kurtosis_s", m.kurt_s);
+    json_value(f, "kurtosis_L", m.kurt_L);
+    json_value(f, "P", m.P);
+    json_value(f, "P_small", m.P_small);
+    json_num(f, "G_LL_contact_r", m.G_LL_contact_r, 1);
+    json_value(f, "G_LL_contact", m.G_LL_contact);
+    json_value(f, "P_over_T", m.P_over_T);
+    json_num(f, "P_over_T_fit_err", m.P_over_T_fit_err, 1);
     json_num(f, "fit_chi2_dof", m.chi2, 1); json_num(f, "fit_points", m.fit_points, 1);
-    json_num(f, "T_dep", m.T_dep, 1); json_num(f, "T_dep_err", m.T_dep_err, 1);
-    json_num(f, "T_dep_total", m.T_dep_total, 1);
-    json_num(f, "D_L", m.D_L, 1); json_num(f, "D_L_err", m.D_L_err, 1);
-    json_num(f, "v_term", m.v_term, 1); json_num(f, "v_term_err", m.v_term_err, 1);
-    json_num(f, "k_drag", m.k_drag, 1);
-    json_num(f, "T_FD", m.T_FD, 1); json_num(f, "T_FD_err", m.T_FD_err, 1);
-    json_num(f, "segregation", m.seg, 1); json_num(f, "segregation_avg", m.seg_avg, 1);
+    json_value(f, "T_dep", m.T_dep);
+    json_value(f, "T_dep_total", m.T_dep_total);
+    json_value(f, "D_L", m.D_L);
+    json_value(f, "v_term", m.v_term);
+    json_value(f, "k_drag", m.k_drag);
+    json_value(f, "T_FD", m.T_FD);
+    json_num(f, "segregation", m.seg, 1);
+    json_value(f, "segregation_avg", m.seg_avg);
     json_num(f, "segregation_neighbours", m.seg_neighbours, 1);
     json_num(f, "energy_residual", m.residual, 1);
     json_num(f, "energy_dissipated", m.dissipated, 1);
@@ -304,7 +337,10 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     fputs("  \"units\": {\"dt\": \"s\", \"time\": \"s\", \"wall_s\": \"s\", \"T\": \"J (k_B = 1)\", "
           "\"P\": \"Pa\", \"P_over_T\": \"1/m^3\", \"D_L\": \"m^2/s\", \"v_term\": \"m/s\", "
           "\"k_drag\": \"kg/s\", \"energy\": \"J\", \"segregation\": \"largest-cluster fraction\", "
-          "\"max_overlap\": \"largest overlap / smaller radius\", \"frame\": \"lab\"},\n", f);
+          "\"max_overlap\": \"largest overlap / smaller radius\", \"frame\": \"lab\", "
+          "\"_err\": \"standard error of the mean, blocking at the plateau (docs/errors.md)\", "
+          "\"_tau_s\": \"s, integrated autocorrelation time\", "
+          "\"_err_lower_bound\": \"true: run too short for a plateau, _err and _tau_s are lower bounds\"},\n", f);
     fputs("  \"files\": [", f);
     for (int i = 0; i < n_files; i++) fprintf(f, "%s\"%s\"", i ? ", " : "", files[i]);
     fputs("],\n", f);
@@ -375,9 +411,13 @@ static int write_gr(FILE *f, const vl_world *w)
             s->measure.gr_bin_m, rl, rs);
     fprintf(f, "# contact 2r_L = %.17g m, depletion window ends at 2r_L + 2r_s = %.17g m\n", 2 * rl,
             2 * rl + 2 * rs);
+    fprintf(f, "# G_err: standard error of each bin's time average, blocking at the plateau "
+               "(docs/errors.md)\n");
     if (have_fit)
-        fprintf(f, "# depletion fit: P_over_T %.17g +- %.6g 1/m^3, chi2/dof %.6g, %d points\n",
-                fit.P_over_T_m3, fit.P_over_T_err_m3, fit.chi2_dof, fit.points);
+        fprintf(f, "# depletion fit: P_over_T %.17g +- %s%.6g 1/m^3 (tau %.6g s), chi2/dof %.6g, "
+                   "%d points\n",
+                fit.P_over_T_m3, fit.P_over_T_lower_bound ? ">=" : "", fit.P_over_T_err_m3,
+                fit.P_over_T_tau_s, fit.chi2_dof, fit.points);
     fprintf(f, "# r_m");
     for (int k = 0; k < npairs; k++) {
         const char *tag = k == 0 ? "LL" : k == 1 ? "Ls" : "ss";
@@ -415,9 +455,9 @@ static int write_vdist(FILE *f, const vl_world *w)
         vl_obs_get_vdist(w, k, c, P + k * n, Pe + k * n, ga, n, &info[k]);
     fprintf(f, "# vlayer horizontal velocity distributions: c = v / v0, v0 = sqrt(<v_x^2>)\n");
     for (int k = 0; k < ns; k++)
-        fprintf(f, "# %s: v0 %.10g m/s, kurtosis %.6g +- %.3g (Gaussian 3), outside %.3g\n",
-                k ? "small" : "large", info[k].v0_m_s, info[k].kurtosis.mean, info[k].kurtosis.err,
-                info[k].outside);
+        fprintf(f, "# %s: v0 %.10g m/s, kurtosis %.6g +- %s%.3g (Gaussian 3), outside %.3g\n",
+                k ? "small" : "large", info[k].v0_m_s, info[k].kurtosis.mean,
+                info[k].kurtosis.lower_bound ? ">=" : "", info[k].kurtosis.err, info[k].outside);
     fprintf(f, "# c P_L P_L_err%s gauss\n", ns > 1 ? " P_s P_s_err" : "");
     for (size_t i = 0; i < n; i++) {
         fprintf(f, "%.10g", c[i]);
@@ -441,16 +481,18 @@ static int write_msd(FILE *f, const vl_world *w, int drag)
         fprintf(f, "# vlayer drag: mean x displacement of the tagged large spheres, F = %.10g N\n",
                 vl_world_scene(w)->measure.drag_force_N);
         if (fit)
-            fprintf(f, "# fit over %.6g..%.6g s: v_term %.10g +- %.3g m/s, k_drag %.10g kg/s, T_FD %.10g J\n",
-                    d.fit_from_s, d.fit_to_s, d.v_term_m_s.mean, d.v_term_m_s.err,
-                    d.k_drag_kg_s.mean, d.T_FD_J.mean);
+            fprintf(f, "# v_term (mean drift velocity) %.10g +- %s%.3g m/s (tau %.3g s), k_drag %.10g "
+                       "kg/s, T_FD %.10g J (D fitted over %.6g..%.6g s)\n",
+                    d.v_term_m_s.mean, d.v_term_m_s.lower_bound ? ">=" : "", d.v_term_m_s.err,
+                    d.v_term_m_s.tau_s, d.k_drag_kg_s.mean, d.T_FD_J.mean, d.fit_from_s, d.fit_to_s);
         fprintf(f, "# tau_s drift_m\n");
         for (size_t i = 0; i < n; i++) fprintf(f, "%.10g %.10g\n", tau[i], drift[i]);
     } else {
         fprintf(f, "# vlayer MSD of the large spheres, per component: ((dx^2) + (dy^2)) / 2\n");
         if (fit)
-            fprintf(f, "# fit over %.6g..%.6g s: D %.10g +- %.3g m^2/s\n", d.fit_from_s, d.fit_to_s,
-                    d.D_m2_s.mean, d.D_m2_s.err);
+            fprintf(f, "# fit over %.6g..%.6g s: D %.10g +- >=%.3g m^2/s (the fit's error: a lower "
+                       "bound)\n",
+                    d.fit_from_s, d.fit_to_s, d.D_m2_s.mean, d.D_m2_s.err);
         fprintf(f, "# tau_s msd_m2 drift_m\n");
         for (size_t i = 0; i < n; i++) fprintf(f, "%.10g %.10g %.10g\n", tau[i], msd[i], drift[i]);
     }

@@ -135,7 +135,7 @@ static void test_depletion_fit_recovers_P_over_T_and_its_pull_has_unit_width(voi
             G[k] = g + E[k] * vl__rng_normal(rng);
         }
         double c, ce, chi2;
-        assert_int_equal(vl__depletion_fit(r, G, E, BINS, rl, rs, &points, &c, &ce, &chi2), VL_OK);
+        assert_int_equal(vl__depletion_fit(r, G, E, BINS, rl, rs, &points, &c, &ce, &chi2, NULL), VL_OK);
         if (d == 0) {
             printf("  fit: P/T = %.4g +- %.3g (true %.4g), chi2/dof %.2f, %d points\n", c, ce,
                    c_true, chi2, points);

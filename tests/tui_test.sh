@@ -83,9 +83,9 @@ if grep -Eq 'RTF 0?\.?[0-9]' <<<"$status"; then ok "status: real-time factor"; e
 nb=$(printf '%s' "$S" | LC_ALL=C grep -ao $'\xe2[\xa0-\xa3][\x80-\xbf]' | wc -l)
 if [ "$nb" -gt 300 ]; then ok "top view: $nb braille cells"; else bad "top view: braille cells > 300 (got $nb)" "$S"; fi
 # temperatures with error bars and units (needs samples: the preset measures them)
-for q in 'T_s +\(?[0-9.]+( ± [0-9.]+\))?e[-+][0-9]+ J' 'T_L +\(?[0-9.]+( ± [0-9.]+\))?e[-+][0-9]+ J' \
-         'P +\(?[0-9.]+( ± [0-9.]+\))?e[-+][0-9]+ Pa' 'P/T +\(?[0-9.]+( ± [0-9.]+\))?e[-+][0-9]+ m\^-3' \
-         'T_dep \(?[0-9.]+( ± [0-9.]+\))?e[-+][0-9]+ J'; do
+for q in 'T_s +\(?[0-9.]+( ± (≥)?[0-9.]+\))?e[-+][0-9]+ J' 'T_L +\(?[0-9.]+( ± (≥)?[0-9.]+\))?e[-+][0-9]+ J' \
+         'P +\(?[0-9.]+( ± (≥)?[0-9.]+\))?e[-+][0-9]+ Pa' 'P/T +\(?[0-9.]+( ± (≥)?[0-9.]+\))?e[-+][0-9]+ m\^-3' \
+         'T_dep \(?[0-9.]+( ± (≥)?[0-9.]+\))?e[-+][0-9]+ J'; do
     if wait_for "$q"; then ok "temperatures panel: /$q/"; else bad "temperatures panel: /$q/" "$(screen)"; fi
 done
 if wait_for 'largest cluster [01]\.[0-9]+'; then ok "segregation value shown"; else bad "segregation value shown" "$(screen)"; fi

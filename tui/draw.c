@@ -127,6 +127,7 @@ static int putf(int y, int x, int maxc, int r, const char *fmt, ...)
 static const char *GAMMA(void) { return g_utf8 ? "Γ" : "Gamma"; }
 static const char *NU(void) { return g_utf8 ? "ν" : "nu"; }
 static const char *PM(void) { return g_utf8 ? "±" : "+-"; }
+static const char *GE(void) { return g_utf8 ? "≥" : ">="; }
 
 /* A panel frame with a title on the top border. */
 static void frame(int y, int x, int h, int w, const char *title)
@@ -149,8 +150,10 @@ static void frame(int y, int x, int h, int w, const char *title)
     }
 }
 
-/* "(1.234 ± 0.012)e-07" with a shared exponent; "1.234e-07" without error. */
-static void fmt_pm(char *buf, size_t len, double v, double err)
+/* "(1.234 ± 0.012)e-07" with a shared exponent; "1.234e-07" without error.
+ * An error that is only a lower bound (the run is too short for its
+ * plateau, docs/errors.md) reads "(1.234 ± ≥0.012)e-07". */
+static void fmt_pm(char *buf, size_t len, double v, double err, int lower_bound)
 {
     if (!isfinite(v)) {
         snprintf(buf, len, "n/a");
@@ -163,7 +166,8 @@ static void fmt_pm(char *buf, size_t len, double v, double err)
     int e = (int)floor(log10(fabs(v)));
     double scale = pow(10.0, e);
     if (isfinite(err) && err > 0.0)
-        snprintf(buf, len, "(%.3f %s %.3f)e%+03d", v / scale, PM(), err / scale, e);
+        snprintf(buf, len, "(%.3f %s %s%.3f)e%+03d", v / scale, PM(), lower_bound ? GE() : "",
+                 err / scale, e);
     else
         snprintf(buf, len, "%.3fe%+03d", v / scale, e);
 }
@@ -438,31 +442,31 @@ static void draw_temps(const tui_app *a, const tui_obs *o, int y, int x, int h, 
     char b[96];
     int r = y + 1, c = x + 2, cw = w - 4;
     if (o->have_T) {
-        fmt_pm(b, sizeof b, o->T_s, o->T_s_err);
+        fmt_pm(b, sizeof b, o->T_s, o->T_s_err, o->lb_T_s);
         putf(r++, c, cw, R_LABEL, "T_s   %s J", b);
-        fmt_pm(b, sizeof b, o->T_L, o->T_L_err);
+        fmt_pm(b, sizeof b, o->T_L, o->T_L_err, o->lb_T_L);
         putf(r++, c, cw, R_LABEL, "T_L   %s J", b);
     } else {
         putf(r++, c, cw, R_LABEL, "T_s   %s", t_none);
         putf(r++, c, cw, R_LABEL, "T_L   %s", t_none);
     }
     if (o->have_P) {
-        fmt_pm(b, sizeof b, o->P, o->P_err);
+        fmt_pm(b, sizeof b, o->P, o->P_err, o->lb_P);
         putf(r++, c, cw, R_LABEL, "P     %s Pa", b);
-        fmt_pm(b, sizeof b, o->P_small, o->P_small_err);
+        fmt_pm(b, sizeof b, o->P_small, o->P_small_err, o->lb_P_small);
         putf(r++, c, cw, R_LABEL, "P_s   %s Pa", b);
     } else {
         putf(r++, c, cw, R_LABEL, "P     %s", p_none);
         putf(r++, c, cw, R_LABEL, "P_s   %s", p_none);
     }
     if (o->have_fit) {
-        fmt_pm(b, sizeof b, o->p_over_t, o->p_over_t_err);
+        fmt_pm(b, sizeof b, o->p_over_t, o->p_over_t_err, o->lb_p_over_t);
         putf(r++, c, cw, R_FIT, "P/T   %s m^-3", b);
     } else {
         put(r++, c, cw, R_LABEL, "P/T   no fit yet");
     }
     if (o->have_Tdep) {
-        fmt_pm(b, sizeof b, o->T_dep, o->T_dep_err);
+        fmt_pm(b, sizeof b, o->T_dep, o->T_dep_err, o->lb_T_dep);
         putf(r++, c, cw, R_LABEL, "T_dep %s J", b);
     } else {
         put(r++, c, cw, R_LABEL, "T_dep no fit yet");

@@ -40,9 +40,11 @@ void tui_obs_pull(const tui_app *a, tui_obs *o)
         o->have_T = 1;
         o->T_L = tl.T_J.mean;
         o->T_L_err = tl.T_J.err;
+        o->lb_T_L = tl.T_J.lower_bound;
         if (vl_world_scene(w)->n_species > 1) {
             o->T_s = ts.T_J.mean;
             o->T_s_err = ts.T_J.err;
+            o->lb_T_s = ts.T_J.lower_bound;
         } else {
             o->T_s = o->T_s_err = NAN;
         }
@@ -53,8 +55,10 @@ void tui_obs_pull(const tui_app *a, tui_obs *o)
         o->have_P = 1;
         o->P = p.P_Pa.mean;
         o->P_err = p.P_Pa.err;
+        o->lb_P = p.P_Pa.lower_bound;
         o->P_small = p.P_small_Pa.mean;
         o->P_small_err = p.P_small_Pa.err;
+        o->lb_P_small = p.P_small_Pa.lower_bound;
     }
 
     vl_obs_fit f;
@@ -63,12 +67,14 @@ void tui_obs_pull(const tui_app *a, tui_obs *o)
         o->have_fit = 1;
         o->p_over_t = f.P_over_T_m3;
         o->p_over_t_err = f.P_over_T_err_m3;
+        o->lb_p_over_t = f.P_over_T_lower_bound;
         o->fit_points = f.points;
         o->fit_chi2_dof = f.chi2_dof;
         if (isfinite(f.T_dep_J.mean)) {
             o->have_Tdep = 1;
             o->T_dep = f.T_dep_J.mean;
             o->T_dep_err = f.T_dep_J.err;
+            o->lb_T_dep = f.T_dep_J.lower_bound;
         }
     }
 

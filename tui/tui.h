@@ -48,6 +48,9 @@ typedef struct tui_obs {
     double P_small, P_small_err; /* small-sphere partial pressure [Pa] */
     int have_Tdep;
     double T_dep, T_dep_err;     /* P_small / (P/T) [J] */
+    /* 1 where the run is still too short for that error's plateau: the
+     * error shown is a lower bound */
+    int lb_p_over_t, lb_T_s, lb_T_L, lb_P, lb_P_small, lb_T_dep;
     int have_seg;
     double seg;                  /* fraction of large spheres in the largest cluster [1] */
     double seg_neighbours;       /* mean number of large neighbours [1] */
