@@ -113,7 +113,6 @@ static const key_def keys[] = {
     { "measure", "energy", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.energy), KP_NONE, NULL, "energy balance (yes/no)" },
     { "measure", "sample_every", KK_INT, KU_NONE, 1, 1e15, 0, OFF(measure.sample_every), KP_NONE, NULL, "steps between samples" },
     { "measure", "drag_force", KK_REAL, KU_FORCE, -1e6, 1e6, 0, OFF(measure.drag_force_N), KP_NONE, NULL, "force along +x on tagged large spheres" },
-    { "measure", "block_samples", KK_INT, KU_NONE, 1, 1e6, 0, OFF(measure.block_samples), KP_NONE, NULL, "samples per block for the error bars" },
     { "measure", "series_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.series_points), KP_NONE, NULL, "capacity of the time series" },
     { "measure", "fit_after", KK_REAL, KU_TIME, 0, 1e9, 0, OFF(measure.fit_after_s), KP_NONE, NULL, "D and v_term fitted over lags >= this; 0: later half" },
     { "measure", "drag_count", KK_INT, KU_NONE, 0, MAXP, 0, OFF(measure.drag_count), KP_NONE, NULL, "number of tagged large spheres" },
@@ -219,7 +218,7 @@ static const char *parse_real(const key_def *k, const char *v, double *out)
 static int is_int32(const key_def *k)
 {
     return k->offset == OFF(threads) || k->offset == OFF(measure.vdist_bins) ||
-           k->offset == OFF(measure.msd_points) || k->offset == OFF(measure.block_samples) ||
+           k->offset == OFF(measure.msd_points) ||
            k->offset == OFF(measure.series_points);
 }
 
@@ -339,6 +338,21 @@ static char *trim(char *v)
     return v;
 }
 
+/* Keys that were once read and are gone, with what replaced them: an old
+ * preset that sets one is told so rather than "unknown key". */
+static const struct { const char *section, *name, *why; } removed_keys[] = {
+    { "measure", "block_samples", "errors now come from each quantity's own correlations "
+      "(blocking at the plateau, docs/errors.md), with no block length to choose: remove the key" },
+};
+
+static const char *removed_why(const char *section, const char *name)
+{
+    for (size_t i = 0; i < sizeof removed_keys / sizeof removed_keys[0]; i++)
+        if (strcmp(section, removed_keys[i].section) == 0 && strcmp(name, removed_keys[i].name) == 0)
+            return removed_keys[i].why;
+    return NULL;
+}
+
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     parse_ctx *c = user;
@@ -357,6 +371,11 @@ static int handler(void *user, const char *section, const char *name, const char
     if (!known_section) {
         vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s]: unknown section (allowed: box drive large "
                 "small contact run numerics measure)", c->name, c->line, section);
+        return 0;
+    }
+    if (!k && removed_why(section, name)) {
+        vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: key removed: %s", c->name, c->line,
+                section, name, v, removed_why(section, name));
         return 0;
     }
     if (!k) {
@@ -480,6 +499,10 @@ vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg
     if (!known_section) {
         vl__set_msg(msg, msg_len, "--set %s: unknown section [%s] (allowed: box drive large small "
                 "contact run numerics measure)", assignment, section);
+        return VL_ERR_INPUT;
+    }
+    if (!k && removed_why(section, name)) {
+        vl__set_msg(msg, msg_len, "--set %s: key removed: %s", assignment, removed_why(section, name));
         return VL_ERR_INPUT;
     }
     if (!k) {

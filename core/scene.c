@@ -63,7 +63,6 @@ vl_scene vl_scene_default(void)
     s.measure.vdist_bins = 61;
     s.measure.vdist_range = 5.0;
     s.measure.msd_points = 1000;
-    s.measure.block_samples = 20;
     s.measure.series_points = 2000;
     s.measure.fit_after_s = 0.0;
     s.measure.sample_every = 100;
@@ -277,9 +276,6 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
     if (m->msd_points < 2 || m->msd_points > 10000000)
         return fail(msg, len, "measure.msd_points = %d is out of range: allowed [2, 10000000]",
                     m->msd_points);
-    if (m->block_samples < 1 || m->block_samples > 1000000)
-        return fail(msg, len, "measure.block_samples = %d is out of range: allowed [1, 1000000]",
-                    m->block_samples);
     if (m->series_points < 2 || m->series_points > 10000000)
         return fail(msg, len, "measure.series_points = %d is out of range: allowed [2, 10000000]",
                     m->series_points);
@@ -348,6 +344,6 @@ uint64_t vl_scene_hash(const vl_scene *s)
     HF(h, m->vdist); HF(h, m->vdist_bins); HF(h, m->vdist_range); HF(h, m->pressure);
     HF(h, m->depletion_fit); HF(h, m->msd); HF(h, m->msd_points); HF(h, m->segregation);
     HF(h, m->energy); HF(h, m->sample_every); HF(h, m->drag_force_N); HF(h, m->drag_count);
-    HF(h, m->block_samples); HF(h, m->series_points); HF(h, m->fit_after_s);
+    HF(h, m->series_points); HF(h, m->fit_after_s);
     return h;
 }

@@ -123,7 +123,6 @@ typedef struct vl_measure {
     int64_t sample_every;    /* steps between samples [steps] */
     double drag_force_N;     /* constant force along +x on tagged large spheres [N] */
     int64_t drag_count;      /* number of tagged large spheres (first ids of species 0) */
-    int block_samples;       /* unused (errors come from blocking, docs/errors.md) [1] */
     int series_points;       /* capacity of the time series; when full, every other point
                                 is dropped and the spacing doubles [1] */
     double fit_after_s;      /* D and v_term are fitted over lags >= this [s];

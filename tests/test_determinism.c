@@ -22,7 +22,7 @@
 #define VT_RUN_STEPS 10000
 #define VT_SNAP_STEP 5000
 #define VT_GOLDEN_STEPS 2000
-#define VT_GOLDEN_HASH 0x50c322928b1ad135ull /* vl_world_hash after VT_GOLDEN_STEPS, seed 7 */
+#define VT_GOLDEN_HASH 0x0464fb5007baa7aeull /* vl_world_hash after VT_GOLDEN_STEPS, seed 7 */
 #define VT_GOLDEN_STATE 0x0c43769bbfb75bdbull /* trajectory_hash after VT_GOLDEN_STEPS, seed 7 */
 #define VT_GOLDEN_SEED 7
 #define VT_SHORTCUT_CHUNKS 10      /* shortcut test: hashes compared after each chunk */

@@ -74,7 +74,6 @@ static vl_scene bath_scene(void)
     s.initial_speed_m_s = EQ_SPEED_M_S;
     s.warmup_s = EQ_WARMUP_S;
     s.measure.sample_every = 100;   /* 1 ms */
-    s.measure.block_samples = 100;  /* 0.1 s blocks: longer than a large sphere needs to cross the fit window */
     return s;
 }
 

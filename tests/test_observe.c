@@ -34,7 +34,6 @@ static void test_gr_of_uniform_points_is_one_within_errors_chi2(void **state)
     vl_scene s = points_scene(N, 0.04, 0.04);
     s.measure.gr_bin_m = 1e-3;
     s.measure.gr_rmax_m = BINS * 1e-3;
-    s.measure.block_samples = 4;
     vt_world t = vt_world_must(&s);
     vl_world *w = t.w;
     uint64_t rng[4];
@@ -176,7 +175,6 @@ static void test_virial_pressure_of_dilute_elastic_gas_is_nT(void **state)
     s.measure.pressure = 1;
     s.measure.temperatures = 1;
     s.measure.sample_every = 5;
-    s.measure.block_samples = 200;
     vt_world t = vt_world_must(&s);
     vl_world *w = t.w;
     assert_int_equal(vl_world_step(w, 200000), VL_OK);
@@ -286,7 +284,6 @@ static void test_snapshot_resumes_averages_and_reset_clears(void **state)
     s.measure.temperatures = s.measure.vdist = s.measure.pressure = 1;
     s.measure.depletion_fit = s.measure.msd = s.measure.segregation = s.measure.energy = 1;
     s.measure.sample_every = 10;
-    s.measure.block_samples = 5;
     s.measure.drag_count = 2;
     s.measure.drag_force_N = 1e-4;
     s.initial_speed_m_s = 0.2;
@@ -546,6 +543,24 @@ static void test_series_coarsens_when_full(void **state)
     vt_world_free(&t);
 }
 
+/* measure.block_samples is gone: an old preset or --set that gives it is
+ * refused with the reason, not as an unknown key. */
+static void test_removed_block_samples_key_is_refused_with_its_reason(void **state)
+{
+    (void)state;
+    vl_scene s = vl_scene_default();
+    char msg[VL_MSG_LEN];
+    assert_int_equal(vl_preset_apply(&s, "[measure]\nblock_samples = 20\n", "old.ini", msg,
+                                     sizeof msg),
+                     VL_ERR_INPUT);
+    printf("  %s\n", msg);
+    assert_non_null(strstr(msg, "old.ini:2"));
+    assert_non_null(strstr(msg, "key removed"));
+    assert_non_null(strstr(msg, "blocking"));
+    assert_int_equal(vl_preset_set(&s, "measure.block_samples=20", msg, sizeof msg), VL_ERR_INPUT);
+    assert_non_null(strstr(msg, "key removed"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -561,6 +576,7 @@ int main(void)
         cmocka_unit_test(test_energy_shortcut_for_free_spheres_keeps_every_bit),
         cmocka_unit_test(test_gr_and_clusters_by_grid_keep_the_bits_of_every_pair),
         cmocka_unit_test(test_series_coarsens_when_full),
+        cmocka_unit_test(test_removed_block_samples_key_is_refused_with_its_reason),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
