@@ -100,10 +100,14 @@ test: deps
 
 check: test
 
-# Longer physics validation (equilibrium depletion fit to 20 %, tracer drift):
-# several minutes on two cores.
-validate: lib $(BUILD)/tests/test_equilibrium
+# Longer physics validation (equilibrium depletion fit to 20 %, tracer drift),
+# then the error bars against the scatter of 12 independent seeds
+# (tests/validate_seeds.sh): about half an hour on two cores.
+validate: deps
+	$(Q)sh .ci/install-deps python3
+	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(BUILD)/tests/test_equilibrium
 	$(Q)VL_VALIDATE=1 $(BUILD)/tests/test_equilibrium 2>&1
+	$(Q)BUILD=$(BUILD) sh tests/validate_seeds.sh
 
 sanitize: deps
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/san OPT="-O1" \

@@ -1,0 +1,83 @@
+#!/bin/sh
+# tests/validate_seeds.sh -- are the reported errors the scatter that
+# independent runs show? `make validate` runs it as
+#   BUILD=<build dir> sh tests/validate_seeds.sh
+# VL_SEEDS independent seeds (default 12) of a driven scene (default
+# presets/default.ini: Fig. 2's densities in a 96 mm box) for VL_DURATION
+# seconds (default 41: 40 s of samples after the preset's 1 s warmup), run as
+# VL_JOBS processes at a time (default 2). For T_s, T_L, P/T and G_LL at
+# contact, z_i = (x_i - mean) / err_i over the seeds must have a standard
+# deviation in [0.7, 1.5] (for 12 seeds and honest errors about 0.96 +- 0.2).
+# Then one run far too short for its own estimate (VL_SHORT seconds, default
+# 2) must flag the P/T and G_LL errors as lower bounds.
+# Exit 0 when every check holds; the last line is "N passed, N failed".
+set -u
+cd "$(dirname "$0")/.." || exit 2
+BUILD=${BUILD:-build}
+SEEDS=${VL_SEEDS:-12}
+DURATION=${VL_DURATION:-41}
+SHORT=${VL_SHORT:-2}
+JOBS=${VL_JOBS:-2}
+PRESET=${VL_PRESET:-presets/default.ini}
+OUT=${VL_OUT:-$BUILD/validate}
+HL=$BUILD/vlayer-headless
+[ -x "$HL" ] || { echo "validate_seeds: $HL missing (make first)"; exit 2; }
+mkdir -p "$OUT"
+
+run_one() { # seed duration dir
+  rm -rf "$3"
+  "$HL" "$PRESET" --set run.seed="$1" --duration "$2" --threads 1 --out "$3" --quiet \
+    >"$3.log" 2>&1 || { echo "validate_seeds: seed $1 failed (see $3.log)"; return 1; }
+}
+
+t0=$(date +%s)
+i=1
+while [ "$i" -le "$SEEDS" ]; do
+  j=0
+  while [ "$j" -lt "$JOBS" ] && [ "$i" -le "$SEEDS" ]; do
+    run_one "$i" "$DURATION" "$OUT/seed-$i" &
+    i=$((i + 1))
+    j=$((j + 1))
+  done
+  wait
+done
+run_one 1001 "$SHORT" "$OUT/short" || true
+t1=$(date +%s)
+echo "validate_seeds: $SEEDS seeds of $PRESET, $DURATION s each, $JOBS at a time: $((t1 - t0)) s wall"
+
+python3 - "$OUT" "$SEEDS" <<'EOF'
+import json, math, sys
+out, seeds = sys.argv[1], int(sys.argv[2])
+runs = [json.load(open(f"{out}/seed-{i}/manifest.json")) for i in range(1, seeds + 1)]
+passed = failed = 0
+def check(ok, what):
+    global passed, failed
+    print(("ok   " if ok else "FAIL ") + what)
+    if ok: passed += 1
+    else: failed += 1
+Z_LO, Z_HI = 0.7, 1.5  # std of z over the seeds
+for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
+    x = [r[key] for r in runs]
+    e = [r[key + "_err"] for r in runs]
+    tau = [r[key + "_tau_s"] for r in runs]
+    flagged = sum(1 for r in runs if r[key + "_err_lower_bound"])
+    if any(v is None for v in x + e):
+        check(False, f"{key}: missing in a manifest")
+        continue
+    m = sum(x) / len(x)
+    sd = math.sqrt(sum((v - m) ** 2 for v in x) / (len(x) - 1))
+    z = [(v - m) / s for v, s in zip(x, e)]
+    zs = math.sqrt(sum(v * v for v in z) / (len(z) - 1))
+    mean_err = sum(e) / len(e)
+    taus = [t for t in tau if t is not None]
+    print(f"{key}: mean {m:.6g}, seed scatter {sd:.3g} ({100 * sd / abs(m):.2f} %), "
+          f"mean reported err {mean_err:.3g} ({100 * mean_err / abs(m):.2f} %), "
+          f"tau {min(taus):.3g}..{max(taus):.3g} s, {flagged} of {len(runs)} flagged lower bound")
+    check(Z_LO <= zs <= Z_HI, f"{key}: std of z = {zs:.3f} in [{Z_LO}, {Z_HI}]")
+s = json.load(open(f"{out}/short/manifest.json"))
+for key in ["P_over_T", "G_LL_contact"]:
+    check(s.get(key + "_err_lower_bound") is True,
+          f"short run ({s['samples']} samples): {key}_err_lower_bound is {s.get(key + '_err_lower_bound')}")
+print(f"{passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)
+EOF
