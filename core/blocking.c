@@ -66,12 +66,11 @@ void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
     e->lower_bound = true;
     if (n < 2) return;
     const double v0 = level_var(m2[0], n);
-    if (!(v0 > 0.0)) { /* constant: no spread at any level */
+    if (!(v0 > 0.0)) { /* constant so far (an empty G(r) bin): 0 is only a lower bound */
         e->err = 0.0;
         e->tau_samples = NAN;
         e->level = 0;
         e->blocks = n;
-        e->lower_bound = false;
         return;
     }
     /* the plateau rule (Lee, Needs & Drummond, Phys. Rev. B 83, 245117

@@ -412,7 +412,20 @@ static int write_gr(FILE *f, const vl_world *w)
     fprintf(f, "# contact 2r_L = %.17g m, depletion window ends at 2r_L + 2r_s = %.17g m\n", 2 * rl,
             2 * rl + 2 * rs);
     fprintf(f, "# G_err: standard error of each bin's time average, blocking at the plateau "
-               "(docs/errors.md)\n");
+               "(docs/errors.md); bins whose error is a lower bound (run too short):");
+    for (int k = 0; k < npairs; k++) {
+        size_t lb = 0;
+        double tau = 0.0; /* the longest correlation time of the pair's bins [s] */
+        for (size_t b = 0; b < n; b++) {
+            vl_obs_value v;
+            if (vl_obs_get_gr_bin(w, gr_pairs[k][0], gr_pairs[k][1], b, &v) != VL_OK) continue;
+            lb += v.lower_bound != 0;
+            if (v.tau_s > tau) tau = v.tau_s;
+        }
+        fprintf(f, " %s %zu of %zu (longest tau %.3g s)%s", k == 0 ? "LL" : k == 1 ? "Ls" : "ss", lb,
+                n, tau, k + 1 < npairs ? "," : "");
+    }
+    fputc('\n', f);
     if (have_fit)
         fprintf(f, "# depletion fit: P_over_T %.17g +- %s%.6g 1/m^3 (tau %.6g s), chi2/dof %.6g, "
                    "%d points\n",

@@ -173,6 +173,24 @@ static void test_covariance_gives_error_of_a_combination(void **state)
     assert_true(fabs(e.err / exact - 1.0) < 0.25);
 }
 
+/* A series that never varied has error 0, and says that 0 is only a lower
+ * bound (an empty G(r) bin is not known to be exactly empty). */
+static void test_constant_series_is_zero_flagged(void **state)
+{
+    (void)state;
+    ar_acc acc;
+    memset(&acc, 0, sizeof acc);
+    vl_blocks b = { 1, VL_BLOCK_LEVELS, acc.mean, acc.m2, acc.pend };
+    for (uint64_t t = 0; t < 1000; t++) {
+        double v = 0.0;
+        vl__block_push(&b, t, &v, NULL);
+    }
+    vl_block_est e;
+    vl__block_estimate(acc.m2, 1, VL_BLOCK_LEVELS, 1000, &e);
+    assert_true(e.err == 0.0);
+    assert_true(e.lower_bound);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -181,6 +199,7 @@ int main(void)
         cmocka_unit_test(test_too_short_series_is_flagged_lower_bound),
         cmocka_unit_test(test_white_noise_tau_is_half_a_sample),
         cmocka_unit_test(test_covariance_gives_error_of_a_combination),
+        cmocka_unit_test(test_constant_series_is_zero_flagged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
