@@ -9,7 +9,8 @@
 # contact, z_i = (x_i - mean) / err_i over the seeds must have a standard
 # deviation in [0.7, 1.5] (for 12 seeds and honest errors about 0.96 +- 0.2).
 # Then one run far too short for its own estimate (VL_SHORT seconds, default
-# 2) must flag the P/T and G_LL errors as lower bounds.
+# 2) must flag the P/T and G_LL errors as lower bounds. VL_PRESET picks another
+# scene, VL_SET adds --set overrides (space-separated key=value).
 # Exit 0 when every check holds; the last line is "N passed, N failed".
 set -u
 cd "$(dirname "$0")/.." || exit 2
@@ -20,13 +21,16 @@ SHORT=${VL_SHORT:-2}
 JOBS=${VL_JOBS:-2}
 PRESET=${VL_PRESET:-presets/default.ini}
 OUT=${VL_OUT:-$BUILD/validate}
+SETS=""
+for kv in ${VL_SET:-}; do SETS="$SETS --set $kv"; done
 HL=$BUILD/vlayer-headless
 [ -x "$HL" ] || { echo "validate_seeds: $HL missing (make first)"; exit 2; }
 mkdir -p "$OUT"
 
 run_one() { # seed duration dir
   rm -rf "$3"
-  "$HL" "$PRESET" --set run.seed="$1" --duration "$2" --threads 1 --out "$3" --quiet \
+  # shellcheck disable=SC2086 # VL_SET splits into its overrides
+  "$HL" "$PRESET" $SETS --set run.seed="$1" --duration "$2" --threads 1 --out "$3" --quiet \
     >"$3.log" 2>&1 || { echo "validate_seeds: seed $1 failed (see $3.log)"; return 1; }
 }
 
