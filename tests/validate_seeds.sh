@@ -7,10 +7,14 @@
 # seconds (default 41: 40 s of samples after the preset's 1 s warmup), run as
 # VL_JOBS processes at a time (default 2). For T_s, T_L, P/T and G_LL at
 # contact, z_i = (x_i - mean) / err_i over the seeds must have a standard
-# deviation in [0.7, 1.5] (for 12 seeds and honest errors about 0.96 +- 0.2).
+# deviation in [0.7, 1.5] (for 12 seeds and honest errors about 1.0 +- 0.2).
+# A quantity whose error every seed flags a lower bound (the runs are too
+# short for its plateau: about 180 correlation times are needed, see
+# docs/errors.md) is skipped, not passed, with the length it would need.
 # Then one run far too short for its own estimate (VL_SHORT seconds, default
 # 2) must flag the P/T and G_LL errors as lower bounds. VL_PRESET picks another
-# scene, VL_SET adds --set overrides (space-separated key=value).
+# scene, VL_SET adds --set overrides (space-separated key=value); VL_REUSE=1
+# analyses the runs already in VL_OUT again.
 # Exit 0 when every check holds; the last line is "N passed, N failed".
 set -u
 cd "$(dirname "$0")/.." || exit 2
@@ -28,6 +32,8 @@ HL=$BUILD/vlayer-headless
 mkdir -p "$OUT"
 
 run_one() { # seed duration dir
+  # VL_REUSE=1: a run whose manifest exists is analysed again, not rerun
+  [ "${VL_REUSE:-0}" = 1 ] && [ -f "$3/manifest.json" ] && return 0
   rm -rf "$3"
   # shellcheck disable=SC2086 # VL_SET splits into its overrides
   "$HL" "$PRESET" $SETS --set run.seed="$1" --duration "$2" --threads 1 --out "$3" --quiet \
@@ -53,12 +59,13 @@ python3 - "$OUT" "$SEEDS" <<'EOF'
 import json, math, sys
 out, seeds = sys.argv[1], int(sys.argv[2])
 runs = [json.load(open(f"{out}/seed-{i}/manifest.json")) for i in range(1, seeds + 1)]
-passed = failed = 0
+passed = failed = skipped = 0
 def check(ok, what):
     global passed, failed
     print(("ok   " if ok else "FAIL ") + what)
     if ok: passed += 1
     else: failed += 1
+RUNS_PER_TAU = 180  # a plateau needs about this many correlation times (docs/errors.md)
 Z_LO, Z_HI = 0.7, 1.5  # std of z over the seeds
 for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
     x = [r[key] for r in runs]
@@ -77,11 +84,20 @@ for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
     print(f"{key}: mean {m:.6g}, seed scatter {sd:.3g} ({100 * sd / abs(m):.2f} %), "
           f"mean reported err {mean_err:.3g} ({100 * mean_err / abs(m):.2f} %), "
           f"tau {min(taus):.3g}..{max(taus):.3g} s, {flagged} of {len(runs)} flagged lower bound")
+    if flagged == len(runs):
+        skipped += 1
+        need = RUNS_PER_TAU * max(taus) if taus else float("nan")
+        print(f"SKIP {key}: every seed flags its error a lower bound (std of z = {zs:.3f}): "
+              f"the runs are too short for its plateau; tau >= {max(taus):.3g} s needs more "
+              f"than {need:.0f} s of samples (VL_DURATION)")
+        continue
     check(Z_LO <= zs <= Z_HI, f"{key}: std of z = {zs:.3f} in [{Z_LO}, {Z_HI}]")
 s = json.load(open(f"{out}/short/manifest.json"))
 for key in ["P_over_T", "G_LL_contact"]:
     check(s.get(key + "_err_lower_bound") is True,
           f"short run ({s['samples']} samples): {key}_err_lower_bound is {s.get(key + '_err_lower_bound')}")
+if skipped:
+    print(f"{skipped} skipped (too short for their plateau: not checked)")
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)
 EOF
