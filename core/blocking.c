@@ -14,6 +14,7 @@
  * plateau (vl__block_estimate). */
 #include "internal.h"
 
+#include <gsl/gsl_cdf.h>
 #include <math.h>
 
 void vl__block_push(const vl_blocks *b, uint64_t n, double *x, const vl_block_cov *cov)
@@ -89,6 +90,24 @@ void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
         if (v > most) { most = v; most_level = j; }
         const double B = ldexp(1.0, j), g = v / v0;
         if (best < 0 && B * B * B > 2.0 * (double)n * g * g) best = j;
+    }
+    /* a plateau stays: no longer block may show significantly more spread
+     * (a slow component the rule's level is too short to see, a drift).
+     * Under a plateau (c - 1) err_k^2 / err_j^2 is about chi^2 with c - 1
+     * degrees of freedom; a level beyond its VL_BLOCK_RISE_P quantile,
+     * down to two blocks, means the run is too short for this estimate. */
+    if (best >= 0) {
+        const double vb = level_var(m2[(size_t)best * stride], n >> best);
+        for (int k = best + 1; k < levels; k++) {
+            const uint64_t c = n >> k;
+            if (c < 2) break;
+            const double dof = (double)(c - 1);
+            if (dof * level_var(m2[(size_t)k * stride], c) / vb >
+                gsl_cdf_chisq_Qinv(VL_BLOCK_RISE_P, dof)) {
+                best = -1;
+                break;
+            }
+        }
     }
     const int j = best >= 0 ? best : most_level;
     const double v = best >= 0 ? level_var(m2[(size_t)j * stride], n >> j) : most;

@@ -247,6 +247,7 @@ vl_code vl__depletion_fit(const double *r, const double *G, const double *G_err,
 #define VL_BLOCK_MIN_BLOCKS 16  /* blocks the plateau level needs (error of the error
                                    <= 1/sqrt(2 (16 - 1)) = 18 %), else a lower bound */
 #define VL_BLOCK_COV_MAX 130    /* quantities a covariance may hold */
+#define VL_BLOCK_RISE_P 1e-3    /* a longer block's spread beyond this chi^2 tail: no plateau */
 typedef struct vl_blocks {
     size_t nq;
     int levels;

@@ -14,6 +14,10 @@
 #define COVER_LO 0.62      /* 1-sigma coverage over AR_SERIES series: 68.3 % +- 2.3 % (1 sigma) */
 #define COVER_HI 0.74
 #define TAU_TOLERANCE 0.15 /* mean reported tau vs exact */
+#define SLOW_TAU 3277.0    /* a slow component's correlation time [samples]: 1/20 of a series */
+#define SLOW_AMPLITUDE 0.05 /* its standard deviation, against the fast part's 1 */
+#define SLOW_TOLERANCE 0.25 /* "silently small": unflagged and this much below the exact error */
+#define SLOW_MIN_FLAGGED 30 /* of 50 such series (39 with this seed; 0 without the check) */
 
 typedef struct ar_acc {
     double mean[VL_BLOCK_LEVELS], m2[VL_BLOCK_LEVELS], pend[VL_BLOCK_LEVELS];
@@ -75,7 +79,8 @@ static void test_ar1_error_within_15_percent_and_1sigma_covers_68_percent(void *
     assert_true(fabs(rms / exact - 1.0) < ERR_TOLERANCE);
     assert_true(cover >= COVER_LO && cover <= COVER_HI);
     assert_true(fabs(tau / tau_exact - 1.0) < TAU_TOLERANCE);
-    assert_int_equal(flagged, 0);
+    /* the plateau check's false alarms: at most VL_BLOCK_RISE_P per level tested */
+    assert_true(flagged <= AR_SERIES / 100);
 }
 
 /* One long series: its own error within 15 % of the exact one. */
@@ -115,6 +120,44 @@ static void test_too_short_series_is_flagged_lower_bound(void **state)
            (unsigned long long)n, flagged, below);
     assert_int_equal(flagged, 50);
     assert_true(below >= 45);
+}
+
+/* A fast AR(1) plus a small slow one (a slowly changing state) that holds
+ * most of the error of the mean: the rule's level, chosen from the fast
+ * part, is too short to see it, and without the plateau check every series
+ * reports the fast part's error alone. The check flags most of them; a
+ * series whose slow part happened to vary little stays unflagged and small
+ * (one run cannot tell), which the printed count shows. */
+static void test_slow_component_is_measured_or_flagged(void **state)
+{
+    (void)state;
+    uint64_t rng[4];
+    vl__rng_seed(rng, AR_SEED + 5);
+    const double fast = 0.5, slow = 1.0 - 1.0 / SLOW_TAU;
+    const double exact = sqrt(exact_var_of_mean(fast, AR_SAMPLES) +
+                              SLOW_AMPLITUDE * SLOW_AMPLITUDE *
+                                  exact_var_of_mean(slow, AR_SAMPLES));
+    int flagged = 0, small = 0;
+    for (int s = 0; s < 50; s++) {
+        ar_acc acc;
+        memset(&acc, 0, sizeof acc);
+        vl_blocks b = { 1, VL_BLOCK_LEVELS, acc.mean, acc.m2, acc.pend };
+        double x = vl__rng_normal(rng), y = SLOW_AMPLITUDE * vl__rng_normal(rng);
+        const double kx = sqrt(1.0 - fast * fast), ky = SLOW_AMPLITUDE * sqrt(1.0 - slow * slow);
+        for (uint64_t t = 0; t < AR_SAMPLES; t++) {
+            double v = x + y;
+            vl__block_push(&b, t, &v, NULL);
+            x = fast * x + kx * vl__rng_normal(rng);
+            y = slow * y + ky * vl__rng_normal(rng);
+        }
+        vl_block_est e;
+        vl__block_estimate(acc.m2, 1, VL_BLOCK_LEVELS, AR_SAMPLES, &e);
+        flagged += e.lower_bound;
+        small += !e.lower_bound && e.err < (1.0 - SLOW_TOLERANCE) * exact;
+    }
+    printf("  fast AR(1) + slow component: exact err %.4g, %d of 50 flagged, %d silently small\n",
+           exact, flagged, small);
+    assert_true(flagged >= SLOW_MIN_FLAGGED);
 }
 
 /* Uncorrelated samples: tau_int = 1/2 sample, and the error is the plain
@@ -197,6 +240,7 @@ int main(void)
         cmocka_unit_test(test_ar1_error_within_15_percent_and_1sigma_covers_68_percent),
         cmocka_unit_test(test_ar1_single_long_series_error_within_15_percent),
         cmocka_unit_test(test_too_short_series_is_flagged_lower_bound),
+        cmocka_unit_test(test_slow_component_is_measured_or_flagged),
         cmocka_unit_test(test_white_noise_tau_is_half_a_sample),
         cmocka_unit_test(test_covariance_gives_error_of_a_combination),
         cmocka_unit_test(test_constant_series_is_zero_flagged),
