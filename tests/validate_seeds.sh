@@ -3,8 +3,10 @@
 # independent runs show? `make validate` runs it as
 #   BUILD=<build dir> sh tests/validate_seeds.sh
 # VL_SEEDS independent seeds (default 12) of a driven scene (default
-# presets/default.ini: Fig. 2's densities in a 96 mm box) for VL_DURATION
-# seconds (default 41: 40 s of samples after the preset's 1 s warmup), run as
+# presets/default.ini with VL_SET="large.volume_fraction=0.03": Fig. 3b's
+# densities in its 96 mm box, 9 large spheres, a layer that does not
+# segregate, so a run's averages are stationary) for VL_DURATION seconds
+# (default 21: 20 s of samples after the preset's 1 s warmup), run as
 # VL_JOBS processes at a time (default 2). For T_s, T_L, P/T and G_LL at
 # contact, z_i = (x_i - mean) / err_i over the seeds must have a standard
 # deviation in [0.7, 1.5] (for 12 seeds and honest errors about 1.0 +- 0.2).
@@ -20,13 +22,13 @@ set -u
 cd "$(dirname "$0")/.." || exit 2
 BUILD=${BUILD:-build}
 SEEDS=${VL_SEEDS:-12}
-DURATION=${VL_DURATION:-41}
+DURATION=${VL_DURATION:-21}
 SHORT=${VL_SHORT:-2}
 JOBS=${VL_JOBS:-2}
 PRESET=${VL_PRESET:-presets/default.ini}
 OUT=${VL_OUT:-$BUILD/validate}
 SETS=""
-for kv in ${VL_SET:-}; do SETS="$SETS --set $kv"; done
+for kv in ${VL_SET-large.volume_fraction=0.03}; do SETS="$SETS --set $kv"; done
 HL=$BUILD/vlayer-headless
 [ -x "$HL" ] || { echo "validate_seeds: $HL missing (make first)"; exit 2; }
 mkdir -p "$OUT"
