@@ -19,7 +19,7 @@ static const char *const gr_names[] = { "none", "LL", "LL+Ls", "all", NULL };
 #define BIG_M 1e3                       /* no lab scene is a kilometre wide [m] */
 #define MAXP ((double)VL_MAX_PARTICLES) /* most spheres a scene may hold */
 
-const key_def vl__keys[VL_KEY_COUNT] = {
+const key_def vl__keys[] = {
     { "box", "lx", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(lx_m), KP_NONE, 0, NULL, "box side along x (periodic)" },
     { "box", "ly", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(ly_m), KP_NONE, 0, NULL, "box side along y (periodic)" },
     { "box", "gap", KK_REAL, KU_LENGTH, 0, BIG_M, 1, OFF(gap_m), KP_NONE, 0, NULL, "plate separation h" },
@@ -70,7 +70,6 @@ const key_def vl__keys[VL_KEY_COUNT] = {
     { "measure", "energy", KK_BOOL, KU_NONE, 0, 0, 0, OFF(measure.energy), KP_NONE, 0, NULL, "energy balance (yes/no)" },
     { "measure", "sample_every", KK_I64, KU_NONE, 1, 1e15, 0, OFF(measure.sample_every), KP_NONE, 0, NULL, "steps between samples" },
     { "measure", "drag_force", KK_REAL, KU_FORCE, -1e6, 1e6, 0, OFF(measure.drag_force_N), KP_NONE, 0, NULL, "force along +x on tagged large spheres" },
-    { "measure", "block_samples", KK_INT, KU_NONE, 1, 1e6, 0, OFF(measure.block_samples), KP_NONE, 0, NULL, "samples per block for the error bars" },
     { "measure", "series_points", KK_INT, KU_NONE, 2, 1e7, 0, OFF(measure.series_points), KP_NONE, 0, NULL, "capacity of the time series" },
     { "measure", "fit_after", KK_REAL, KU_TIME, 0, 1e9, 0, OFF(measure.fit_after_s), KP_NONE, 0, NULL, "D and v_term fitted over lags >= this; 0: later half" },
     { "measure", "drag_count", KK_I64, KU_NONE, 0, MAXP, 0, OFF(measure.drag_count), KP_NONE, 0, NULL, "number of tagged large spheres" },

@@ -36,7 +36,7 @@ typedef struct key_def {
     const char *help;
 } key_def;
 
-#define VL_KEY_COUNT 54
+#define VL_KEY_COUNT 53
 extern const key_def vl__keys[VL_KEY_COUNT];
 
 /* Unit name for messages ("" without a unit). */

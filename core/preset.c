@@ -209,6 +209,21 @@ static char *trim(char *v)
     return v;
 }
 
+/* Keys that were once read and are gone, with what replaced them: an old
+ * preset that sets one is told so rather than "unknown key". */
+static const struct { const char *section, *name, *why; } removed_keys[] = {
+    { "measure", "block_samples", "errors now come from each quantity's own correlations "
+      "(blocking at the plateau, docs/errors.md), with no block length to choose: remove the key" },
+};
+
+static const char *removed_why(const char *section, const char *name)
+{
+    for (size_t i = 0; i < sizeof removed_keys / sizeof removed_keys[0]; i++)
+        if (strcmp(section, removed_keys[i].section) == 0 && strcmp(name, removed_keys[i].name) == 0)
+            return removed_keys[i].why;
+    return NULL;
+}
+
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     parse_ctx *c = user;
@@ -227,6 +242,11 @@ static int handler(void *user, const char *section, const char *name, const char
     if (!known_section) {
         vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s]: unknown section (allowed: box drive large "
                 "small contact run numerics measure)", c->name, c->line, section);
+        return 0;
+    }
+    if (!k && removed_why(section, name)) {
+        vl__set_msg(c->msg, c->msg_len, "%s:%d: [%s] %s = %s: key removed: %s", c->name, c->line,
+                section, name, v, removed_why(section, name));
         return 0;
     }
     if (!k) {
@@ -350,6 +370,10 @@ vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg
     if (!known_section) {
         vl__set_msg(msg, msg_len, "--set %s: unknown section [%s] (allowed: box drive large small "
                 "contact run numerics measure)", assignment, section);
+        return VL_ERR_INPUT;
+    }
+    if (!k && removed_why(section, name)) {
+        vl__set_msg(msg, msg_len, "--set %s: key removed: %s", assignment, removed_why(section, name));
         return VL_ERR_INPUT;
     }
     if (!k) {
