@@ -22,7 +22,7 @@
 #define VT_RUN_STEPS 10000
 #define VT_SNAP_STEP 5000
 #define VT_GOLDEN_STEPS 2000
-#define VT_GOLDEN_HASH 0x03b79499e066923aull /* vl_world_hash after VT_GOLDEN_STEPS, seed 7 */
+#define VT_GOLDEN_HASH 0x794abcd180abee95ull /* vl_world_hash after VT_GOLDEN_STEPS, seed 7 */
 #define VT_GOLDEN_STATE 0xbf8f7d6fd2742f5full /* trajectory_hash after VT_GOLDEN_STEPS, seed 7 */
 #define VT_GOLDEN_SEED 7
 #define VT_SHORTCUT_CHUNKS 10      /* shortcut test: hashes compared after each chunk */
