@@ -33,6 +33,8 @@ void hl_usage(FILE *f)
     fprintf(f,
             "usage: vlayer-headless PRESET [options]\n"
             "       vlayer-headless [PRESET] --replay FILE [options]\n"
+            "       vlayer-headless --sweep FILE --list | --task I | --slurm | --aggregate\n"
+            "                       [--set K=V]... [--steps N|--cycles C|--duration S] [--out DIR]\n"
             "\n"
             "Runs the scene of PRESET (an INI file, or a name in presets/) and writes its\n"
             "outputs into DIR: manifest.json, thermo.tsv, gr.tsv, vdist.tsv, msd.tsv,\n"
@@ -53,8 +55,22 @@ void hl_usage(FILE *f)
             "                           first hash that differs, naming the step\n"
             "  --hash-every N           write record.txt with the state hash every N steps\n"
             "  --force                  replace outputs that already exist in DIR\n"
+            "  --checkpoint-every S     also write DIR/checkpoint.bin every S wall seconds\n"
+            "                           (a kill loses at most S seconds of work)\n"
             "  --quiet                  no progress on stderr\n"
             "  --help                   this text\n"
+            "\n"
+            "sweeps (docs/sweeps.md): FILE has [sweep] preset, seeds (1-8 or 1, 2, 7), one of\n"
+            "steps | cycles | duration, out, time; [vary] preset keys with comma-separated\n"
+            "values (the grid is their product); [set] fixed overrides.\n"
+            "  --list                   one line per task: index, overrides, seed, directory\n"
+            "  --task I                 run task I (exits 0 at once if complete, continues\n"
+            "                           from its checkpoint if interrupted)\n"
+            "  --slurm                  print an sbatch array script of the tasks\n"
+            "  --aggregate              write OUT/summary.tsv and OUT/summary.json: per point\n"
+            "                           the mean and standard error over seeds; exit 4 when\n"
+            "                           seeds are missing or failed (named on stderr)\n"
+            "  --set, --steps/--cycles/--duration and --out apply to every task\n"
             "\n"
             "exit status: 0 ok, 2 bad input, 3 numerical failure or replay divergence,\n"
             "130 interrupted (SIGINT/SIGTERM; a checkpoint was written: continue with\n"
@@ -90,7 +106,8 @@ static int parse_pos_real_arg(const char *opt, const char *v, double *out)
 int hl_parse_args(int argc, char **argv, hl_args *a)
 {
     enum { O_SET = 1000, O_SEED, O_STEPS, O_CYCLES, O_DURATION, O_OUT, O_THREADS, O_RESUME,
-           O_REPLAY, O_HASH, O_FORCE, O_QUIET, O_HELP };
+           O_REPLAY, O_HASH, O_FORCE, O_QUIET, O_HELP, O_CKPT_EVERY, O_SWEEP, O_LIST, O_TASK,
+           O_SLURM, O_AGGREGATE };
     static const struct option opts[] = {
         { "set", required_argument, 0, O_SET }, { "seed", required_argument, 0, O_SEED },
         { "steps", required_argument, 0, O_STEPS }, { "cycles", required_argument, 0, O_CYCLES },
@@ -98,7 +115,11 @@ int hl_parse_args(int argc, char **argv, hl_args *a)
         { "threads", required_argument, 0, O_THREADS }, { "resume", required_argument, 0, O_RESUME },
         { "replay", required_argument, 0, O_REPLAY }, { "hash-every", required_argument, 0, O_HASH },
         { "force", no_argument, 0, O_FORCE }, { "quiet", no_argument, 0, O_QUIET },
-        { "help", no_argument, 0, O_HELP }, { 0, 0, 0, 0 }
+        { "help", no_argument, 0, O_HELP },
+        { "checkpoint-every", required_argument, 0, O_CKPT_EVERY },
+        { "sweep", required_argument, 0, O_SWEEP }, { "list", no_argument, 0, O_LIST },
+        { "task", required_argument, 0, O_TASK }, { "slurm", no_argument, 0, O_SLURM },
+        { "aggregate", no_argument, 0, O_AGGREGATE }, { 0, 0, 0, 0 }
     };
     memset(a, 0, sizeof *a);
     opterr = 0;
@@ -139,12 +160,41 @@ int hl_parse_args(int argc, char **argv, hl_args *a)
             break;
         case O_FORCE: a->force = 1; break;
         case O_QUIET: a->quiet = 1; break;
+        case O_CKPT_EVERY:
+            if (parse_pos_real_arg("--checkpoint-every", optarg, &a->checkpoint_every_s)) return HL_EXIT_INPUT;
+            break;
+        case O_SWEEP: a->sweep = optarg; break;
+        case O_LIST:
+        case O_TASK:
+        case O_SLURM:
+        case O_AGGREGATE:
+            if (a->sweep_mode != HL_SWEEP_NONE)
+                return hl_fail(HL_EXIT_INPUT, "give one of --list, --task, --slurm, --aggregate");
+            a->sweep_mode = c == O_LIST ? HL_SWEEP_LIST : c == O_TASK ? HL_SWEEP_TASK
+                          : c == O_SLURM ? HL_SWEEP_SLURM : HL_SWEEP_AGGREGATE;
+            if (c == O_TASK && parse_u64_arg("--task", optarg, 0, &a->task)) return HL_EXIT_INPUT;
+            break;
         case 'h':
         case O_HELP: hl_usage(stdout); exit(HL_EXIT_OK);
         case ':': return hl_fail(HL_EXIT_INPUT, "option %s needs a value (see --help)", argv[optind - 1]);
         default: return hl_fail(HL_EXIT_INPUT, "unknown option %s (see --help)", argv[optind - 1]);
         }
     }
+    if (a->sweep || a->sweep_mode != HL_SWEEP_NONE) {
+        if (!a->sweep) return hl_fail(HL_EXIT_INPUT, "--list, --task, --slurm and --aggregate go with --sweep FILE");
+        if (a->sweep_mode == HL_SWEEP_NONE)
+            return hl_fail(HL_EXIT_INPUT, "--sweep %s: give one of --list, --task I, --slurm, --aggregate", a->sweep);
+        if (optind < argc)
+            return hl_fail(HL_EXIT_INPUT, "unexpected argument '%s' (the sweep file names the preset)", argv[optind]);
+        if (a->n_lengths > 1)
+            return hl_fail(HL_EXIT_INPUT, "conflicting run lengths: give one of --steps, --cycles, --duration");
+        if (a->have_seed || a->resume || a->replay || a->hash_every || a->force)
+            return hl_fail(HL_EXIT_INPUT, "--sweep takes its seeds from the file and resumes a task "
+                           "by itself: no --seed/--resume/--replay/--hash-every/--force with it");
+        return 0;
+    }
+    if (a->replay && a->checkpoint_every_s > 0.0)
+        return hl_fail(HL_EXIT_INPUT, "--replay writes no files: no --checkpoint-every with it");
     if (optind < argc) a->preset = argv[optind++];
     if (optind < argc) return hl_fail(HL_EXIT_INPUT, "unexpected argument '%s' (one preset only)", argv[optind]);
     if (!a->preset && !a->replay) return hl_fail(HL_EXIT_INPUT, "no preset given (see --help)");

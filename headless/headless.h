@@ -69,10 +69,22 @@ vl_code hl_ckpt_parse(const void *buf, size_t len, hl_ckpt *out, char *msg, size
 int hl_ckpt_write(FILE *f, const vl_world *w, uint64_t target_step, const char *scene_text,
                   size_t scene_len, const char *thermo, size_t thermo_len, void *snap_buf);
 
+/* Saves a checkpoint to path: written to path.tmp, fsync'd, renamed, and the
+ * directory fsync'd, so a kill or crash at any moment leaves at path either
+ * the previous checkpoint or this one, whole. 0, or -1 and a message. */
+int hl_ckpt_save(const char *path, const vl_world *w, uint64_t target_step, const char *scene_text,
+                 size_t scene_len, const char *thermo, size_t thermo_len, void *snap_buf,
+                 char *msg, size_t msg_len);
+
 /* ------------------------------------------------------- command line */
 
 #define HL_MAX_SETS 256
 #define HL_SCENE_TEXT_MAX 16384 /* bytes of INI text vl_preset_write may need */
+
+/* What --sweep FILE does (sweep.c). */
+typedef enum hl_sweep_mode {
+    HL_SWEEP_NONE, HL_SWEEP_LIST, HL_SWEEP_TASK, HL_SWEEP_SLURM, HL_SWEEP_AGGREGATE
+} hl_sweep_mode;
 
 typedef struct hl_args {
     const char *preset;
@@ -89,6 +101,10 @@ typedef struct hl_args {
     const char *replay;
     uint64_t hash_every;
     int force, quiet;
+    double checkpoint_every_s; /* --checkpoint-every [wall s]; 0: only at the end and on a signal */
+    const char *sweep;         /* --sweep FILE (sweep.h) */
+    hl_sweep_mode sweep_mode;
+    uint64_t task;             /* --task I */
 } hl_args;
 
 /* "vlayer-headless: " and the message on stderr; returns code. */
