@@ -1,10 +1,15 @@
 /* checkpoint.c -- checkpoint.bin: header, scene text, thermo rows, snapshot,
- * checksum (see headless.h). Parsing is pure, so it can be fuzzed. */
+ * checksum (see headless.h). Parsing is pure, so it can be fuzzed; saving
+ * makes a kill at any moment leave the previous checkpoint or the new one. */
 #include "headless.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <inttypes.h>
+#include <libgen.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define FNV_OFFSET 0xcbf29ce484222325ull
 #define FNV_PRIME 0x100000001b3ull
@@ -111,5 +116,60 @@ int hl_ckpt_write(FILE *f, const vl_world *w, uint64_t target_step, const char *
     if (thermo_len && fwrite(thermo, thermo_len, 1, f) != 1) return -1;
     if (fwrite(snap_buf, h.snapshot_len, 1, f) != 1) return -1;
     if (fwrite(&sum, sizeof sum, 1, f) != 1) return -1;
+    return 0;
+}
+
+/* The temporary has one fixed name, so the leftover of a killed write is
+ * replaced by the next one instead of piling up. */
+#define CKPT_TMP_SUFFIX ".tmp"
+
+static int fsync_dir_of(const char *path)
+{
+    char d[4200];
+    snprintf(d, sizeof d, "%s", path);
+    int fd = open(dirname(d), O_RDONLY | O_DIRECTORY);
+    if (fd < 0) return -1;
+    int rc = fsync(fd);
+    close(fd);
+    return rc;
+}
+
+int hl_ckpt_save(const char *path, const vl_world *w, uint64_t target_step, const char *scene_text,
+                 size_t scene_len, const char *thermo, size_t thermo_len, void *snap_buf,
+                 char *msg, size_t msg_len)
+{
+    char tmp[4200];
+    if (snprintf(tmp, sizeof tmp, "%s" CKPT_TMP_SUFFIX, path) >= (int)sizeof tmp) {
+        snprintf(msg, msg_len, "cannot write %s: path too long", path);
+        return -1;
+    }
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
+    if (!f) {
+        snprintf(msg, msg_len, "cannot write %s: %s", tmp, strerror(errno));
+        if (fd >= 0) close(fd);
+        return -1;
+    }
+    /* the data on disk before the name: a crash after the rename cannot
+     * leave a checkpoint.bin whose blocks were never written */
+    int bad = hl_ckpt_write(f, w, target_step, scene_text, scene_len, thermo, thermo_len, snap_buf);
+    bad = bad || fflush(f) != 0 || fsync(fd) != 0;
+    int err = errno;
+    bad |= fclose(f) != 0;
+    if (bad) {
+        snprintf(msg, msg_len, "cannot write %s: %s", tmp, err ? strerror(err) : "write error");
+        remove(tmp);
+        return -1;
+    }
+    if (rename(tmp, path) != 0) {
+        snprintf(msg, msg_len, "cannot rename %s into %s: %s", tmp, path, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    /* and the rename itself on disk */
+    if (fsync_dir_of(path) != 0) {
+        snprintf(msg, msg_len, "cannot sync the directory of %s: %s", path, strerror(errno));
+        return -1;
+    }
     return 0;
 }

@@ -151,11 +151,8 @@ static int write_checkpoint(hl_run *r, char *msg, size_t msg_len)
 {
     char path[4200];
     snprintf(path, sizeof path, "%s/checkpoint.bin", r->out_dir);
-    hl_atomic f;
-    if (hl_atomic_open(&f, path, msg, msg_len)) return -1;
-    int bad = hl_ckpt_write(f.f, r->w, r->target, r->scene_text, r->scene_len, r->thermo.buf,
-                            r->thermo.len, r->snap);
-    return hl_atomic_close(&f, bad, msg, msg_len);
+    return hl_ckpt_save(path, r->w, r->target, r->scene_text, r->scene_len, r->thermo.buf,
+                        r->thermo.len, r->snap, msg, msg_len);
 }
 
 static void progress(const hl_run *r, double t0, int final)
@@ -206,6 +203,7 @@ static size_t g_printed; /* thermo bytes already on stdout */
 static int step_loop(hl_run *r, double *loop_s)
 {
     double t0 = hl_now_s();
+    double last_ckpt = t0;
     vl_code c = VL_OK;
     while (vl_world_steps(r->w) < r->target) {
         uint64_t n = vl_world_steps(r->w);
@@ -230,6 +228,15 @@ static int step_loop(hl_run *r, double *loop_s)
         if (r->a.hash_every && n % r->a.hash_every == 0) record_event(r, VL_RECORD_HASH);
         progress(r, t0, 0);
         if (g_stop) break;
+        if (r->a.checkpoint_every_s > 0.0 && hl_now_s() - last_ckpt >= r->a.checkpoint_every_s) {
+            char msg[HL_MSG_LEN];
+            if (write_checkpoint(r, msg, sizeof msg) != 0) {
+                hl_fail(HL_EXIT_INPUT, "periodic checkpoint: %s", msg);
+                *loop_s = hl_now_s() - t0;
+                return HL_EXIT_INPUT;
+            }
+            last_ckpt = hl_now_s();
+        }
     }
     *loop_s = hl_now_s() - t0;
     if (c != VL_OK) return HL_EXIT_NUMERIC;
@@ -333,10 +340,14 @@ int hl_run_main(hl_run *r)
 
     log_header(r);
     g_printed = r->thermo.len;
+    /* with --checkpoint-every, a kill from here on finds a checkpoint */
+    if (r->a.checkpoint_every_s > 0.0 && !r->a.resume && write_checkpoint(r, msg, sizeof msg) != 0)
+        return hl_fail(HL_EXIT_INPUT, "%s", msg);
     double loop_s = 0.0;
     double wall0 = hl_now_s();
     rc = step_loop(r, &loop_s);
     double wall = hl_now_s() - wall0;
+    if (rc == HL_EXIT_INPUT) return rc; /* a periodic checkpoint could not be written */
     if (rc == HL_EXIT_INTERRUPT) {
         if (write_checkpoint(r, msg, sizeof msg) != 0)
             return hl_fail(HL_EXIT_INTERRUPT, "interrupted by signal %d; %s", (int)g_stop, msg);
