@@ -413,6 +413,12 @@ int hl_sweep_task_sets(const hl_sweep *s, const hl_sweep_task *t, const char **s
     return n;
 }
 
+/* A vl_preset_set message without its "--set " (the sweep file's line says where). */
+static const char *no_set(const char *why)
+{
+    return strncmp(why, "--set ", 6) ? why : why + 6;
+}
+
 /* The scene of a task; 0, or -1 and a message. */
 static int task_scene(const hl_sweep *s, const hl_sweep_task *t, const char *preset_text,
                       const char *preset_path, int threads, vl_scene *scene, char *msg, size_t msg_len)
@@ -425,13 +431,13 @@ static int task_scene(const hl_sweep *s, const hl_sweep_task *t, const char *pre
     }
     for (int i = 0; i < s->n_set; i++)
         if (vl_preset_set(scene, s->set[i], why, sizeof why) != VL_OK) {
-            if (s->set_line[i]) say(msg, msg_len, "%s:%d: [set] %s", s->path, s->set_line[i], why);
+            if (s->set_line[i]) say(msg, msg_len, "%s:%d: [set] %s", s->path, s->set_line[i], no_set(why));
             else say(msg, msg_len, "%s", why); /* a --set of the command line */
             return -1;
         }
     for (int k = 0; k < t->n_vary; k++)
         if (vl_preset_set(scene, t->vary_sets[k], why, sizeof why) != VL_OK) {
-            say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, why);
+            say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, no_set(why));
             return -1;
         }
     scene->seed = t->seed;
@@ -454,7 +460,7 @@ int hl_sweep_check(const hl_sweep *s, const char *preset_text, const char *prese
             char as[2 * HL_SWEEP_TEXT], why[HL_MSG_LEN];
             snprintf(as, sizeof as, "%s=%s", s->vary[k].key, s->vary[k].values[j]);
             if (vl_preset_set(&sc, as, why, sizeof why) != VL_OK) {
-                say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, why);
+                say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, no_set(why));
                 return -1;
             }
         }
@@ -812,6 +818,7 @@ static int cmd_slurm(const sweep_ctx *c)
     printf("#SBATCH --cpus-per-task=%d\n", sc.threads);
     printf("#SBATCH --time=%s\n", s->time);
     printf("#SBATCH --requeue\n");
+    printf("#SBATCH --open-mode=append\n"); /* a requeued task keeps its first log */
     printf("#SBATCH --signal=TERM@%d\n", SLURM_SIGNAL_LEAD_S);
     printf("#SBATCH --chdir=%s\n", cwd);
     printf("#SBATCH --output=%s/%%A_%%a.log\n", logs);
