@@ -6,6 +6,8 @@
 #   make bench      throughput, side by side with LAMMPS when installed
 #   make bench-accuracy   run time against error (docs/bench/accuracy.tsv, PNGs)
 #   make stress     the stability stress map (docs/bench/stress.tsv)
+#   make sweep SWEEP=FILE JOBS=N   a sweep's tasks with GNU parallel, then its
+#                   summary (docs/sweeps.md)
 #   make install    PREFIX=/usr/local DESTDIR=
 # Missing Debian packages are installed first (.ci/install-deps). V=1 for
 # full command lines. CFLAGS from the command line are appended to, not replaced.
@@ -48,7 +50,7 @@ BENCH_SRC := $(wildcard tests/bench/*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
 
-.PHONY: all deps lib run test check sanitize validate bench bench-accuracy stress figures fuzz install clean
+.PHONY: all deps lib run test check sanitize validate bench bench-accuracy stress figures fuzz sweep install clean
 
 all: deps
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS)
@@ -92,7 +94,7 @@ run: all
 # The golden-hash test is also built at -O0 and -O2: the hash must not depend
 # on the optimisation level (the default is -O3).
 test: deps
-	$(Q)sh .ci/install-deps tmux python3
+	$(Q)sh .ci/install-deps tmux python3 parallel slurm
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(TEST_BIN)
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O0 OPT=-O0 $(BUILD)/O0/tests/test_determinism
 	$(Q)$(MAKE) --no-print-directory BUILD=$(BUILD)/O2 OPT=-O2 $(BUILD)/O2/tests/test_determinism
@@ -125,6 +127,22 @@ bench-accuracy: deps
 stress: deps
 	$(Q)$(MAKE) --no-print-directory lib $(BUILD)/bench/bench_stress
 	$(Q)BUILD=$(BUILD) sh tests/bench/stress.sh
+
+# The tasks of the sweep file SWEEP on JOBS cores with GNU parallel (joblog and
+# task logs in $(BUILD)/sweep-NAME/); the joblog lets a re-run redo only failed
+# or missing tasks (finished ones exit at once anyway, interrupted ones continue
+# from their checkpoints). Then the summary.
+JOBS ?= 2
+SWEEP_LOG = $(BUILD)/sweep-$(basename $(notdir $(SWEEP)))
+sweep: all
+	$(Q)sh .ci/install-deps parallel
+	$(Q)test -n "$(SWEEP)" || { echo "usage: make sweep SWEEP=presets/sweeps/FILE.ini [JOBS=N]" >&2; exit 2; }
+	$(Q)mkdir -p $(SWEEP_LOG)
+	$(Q)$(BUILD)/vlayer-headless --sweep $(SWEEP) --list | cut -f1 | \
+	  parallel --will-cite --joblog $(SWEEP_LOG)/joblog --resume-failed -j $(JOBS) \
+	  $(BUILD)/vlayer-headless --sweep $(SWEEP) --task {} --checkpoint-every 300 --quiet \
+	  '>' $(SWEEP_LOG)/task-{}.log
+	$(Q)$(BUILD)/vlayer-headless --sweep $(SWEEP) --aggregate
 
 # libFuzzer (clang, ASan + UBSan) on the preset and recording readers and the
 # checkpoint reader, FUZZ_RUNS executions each: tests/fuzz/README.md.
