@@ -464,20 +464,27 @@ int hl_sweep_check(const hl_sweep *s, const char *preset_text, const char *prese
                 return -1;
             }
         }
-    /* every point's scene, and distinct directories */
+    /* distinct directories: the name parts hold no ',' or '=', so two points
+     * share a name only if two values of one key share a part */
+    for (int k = 0; k < s->n_vary; k++)
+        for (int j = 0; j < s->vary[k].n_values; j++)
+            for (int i = 0; i < j; i++) {
+                char a[HL_SWEEP_TEXT], b[HL_SWEEP_TEXT];
+                name_part(s->vary[k].values[i], a, sizeof a);
+                name_part(s->vary[k].values[j], b, sizeof b);
+                if (!strcmp(a, b)) {
+                    say(msg, msg_len, "%s:%d: [vary] %s: the values %s and %s share the directory "
+                        "name %s=%s: give them in one spelling", s->path, s->vary[k].line,
+                        s->vary[k].key, s->vary[k].values[i], s->vary[k].values[j], s->vary[k].key, a);
+                    return -1;
+                }
+            }
+    /* every point's scene */
     for (size_t p = 0; p < s->n_points; p++) {
-        hl_sweep_task t, u;
+        hl_sweep_task t;
         hl_sweep_task_get(s, p * (size_t)s->n_seeds, &t);
         vl_scene sc;
         if (task_scene(s, &t, preset_text, preset_path, 0, &sc, msg, msg_len)) return -1;
-        for (size_t q = 0; q < p; q++) {
-            hl_sweep_task_get(s, q * (size_t)s->n_seeds, &u);
-            if (!strcmp(t.point_name, u.point_name)) {
-                say(msg, msg_len, "%s: two points share the directory name %s: give the [vary] "
-                    "values in one spelling", s->path, t.point_name);
-                return -1;
-            }
-        }
     }
     return 0;
 }

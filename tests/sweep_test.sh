@@ -54,7 +54,7 @@ expect_bad two-lengths "a second run length" '[sweep]\npreset = default\nseeds =
 expect_bad vary-and-set "already in \[vary\] at line 6" "$G[vary]\ndrive.gamma = 3, 4\n[set]\ndrive.gamma = 3\n"
 expect_bad seed-key "run.seed: the seeds come from \[sweep\] seeds" "$G[set]\nrun.seed = 4\n"
 expect_bad no-preset "preset = nosuch" '[sweep]\npreset = nosuch\nseeds = 1\n'
-expect_bad same-dir "share the directory name" "$G[vary]\nlarge.radius = 4 mm, 4mm\n"
+expect_bad same-dir "same-dir.ini:6: \[vary\] large.radius: the values 4 mm and 4mm share the directory name" "$G[vary]\nlarge.radius = 4 mm, 4mm\n"
 expect_bad scene "task 2 (small.radius=6mm, seed 1): box.gap" "$G[vary]\nsmall.radius = 1 mm, 6 mm\n"
 
 # ------------------------------------------------------------ expansion
