@@ -73,8 +73,9 @@ void hl_usage(FILE *f)
             "  --set, --steps/--cycles/--duration and --out apply to every task\n"
             "\n"
             "exit status: 0 ok, 2 bad input, 3 numerical failure or replay divergence,\n"
-            "130 interrupted (SIGINT/SIGTERM; a checkpoint was written: continue with\n"
-            "--resume DIR/checkpoint.bin and the same arguments).\n"
+            "4 --aggregate with seeds missing or failed, 130 interrupted (SIGINT/SIGTERM;\n"
+            "a checkpoint was written: continue with --resume DIR/checkpoint.bin and the\n"
+            "same arguments).\n"
             "\n"
             "preset keys (SI units; suffixes mm um cm ms us Hz g/cm3 ... accepted):\n%s",
             vl_preset_keys());
