@@ -169,5 +169,15 @@ if grep -qx '#SBATCH --array=0-11' "$T/job.sh" && grep -q '^#SBATCH --requeue$' 
    && sh -n "$T/job.sh"; then ok
 else bad "--slurm script: $(cat "$T/job.sh" "$T/stderr")"; fi
 
+# ---------------------------------------------------------------- help
+"$H" --help >"$T/help" 2>&1
+for w in --sweep --list --task --slurm --aggregate --checkpoint-every "4 --aggregate"; do
+  grep -q -- "$w" "$T/help" && ok || bad "--help does not list $w"
+done
+"$H" --list >/dev/null 2>"$T/stderr"
+[ $? = 2 ] && grep -q "go with --sweep" "$T/stderr" && ok || bad "--list without --sweep not refused"
+"$H" --sweep "$T/grid.ini" >/dev/null 2>"$T/stderr"
+[ $? = 2 ] && grep -q "give one of --list" "$T/stderr" && ok || bad "--sweep without a command not refused"
+
 echo "$checks checks, $failed failed"
 [ "$failed" = 0 ]
