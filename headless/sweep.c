@@ -851,15 +851,6 @@ static int cmd_slurm(const sweep_ctx *c)
     return ferror(stdout) ? HL_EXIT_INPUT : 0;
 }
 
-/* One point's seeds: the complete ones' scalars, the missing and failed. */
-typedef struct point_sum {
-    int n_done;
-    uint64_t done_seed[HL_SWEEP_MAX_SEEDS];
-    char hash[HL_SWEEP_MAX_SEEDS][24];
-    int n_missing, n_failed;
-    uint64_t missing[HL_SWEEP_MAX_SEEDS], failed[HL_SWEEP_MAX_SEEDS];
-    char failed_why[8][HL_MSG_LEN]; /* the first few reasons */
-} point_sum;
 
 static void json_text(FILE *f, const char *v)
 {
@@ -887,29 +878,38 @@ static int cmd_aggregate(const sweep_ctx *c)
     /* columns: the summarised scalars in the order of the first manifest */
     static char cols[HL_MANIFEST_MAX_SCALARS][64];
     int n_cols = 0;
-    double *val = malloc(sizeof(double) * np * ns * HL_MANIFEST_MAX_SCALARS);
-    point_sum *ps = calloc(np, sizeof *ps);
-    if (!val || !ps) {
-        free(val);
-        free(ps);
-        return hl_fail(HL_EXIT_INPUT, "out of memory for %zu tasks", s->n_tasks);
+    /* per task: what its directory holds and its hash; per point: the
+     * scalars of its seeds (reused), their mean, standard error and count */
+    unsigned char *state = malloc(s->n_tasks);
+    char (*hash)[24] = malloc(sizeof *hash * s->n_tasks);
+    int *n_done = calloc(np, sizeof *n_done);
+    double *val = malloc(sizeof(double) * ns * HL_MANIFEST_MAX_SCALARS);
+    double *mean = malloc(sizeof(double) * np * HL_MANIFEST_MAX_SCALARS);
+    double *se = malloc(sizeof(double) * np * HL_MANIFEST_MAX_SCALARS);
+    int *cnt = malloc(sizeof(int) * np * HL_MANIFEST_MAX_SCALARS);
+    double *xs = malloc(sizeof(double) * ns);
+    int rc = 0;
+    if (!state || !hash || !n_done || !val || !mean || !se || !cnt || !xs) {
+        rc = hl_fail(HL_EXIT_INPUT, "out of memory for the summary of %zu tasks", s->n_tasks);
+        goto done;
     }
-    for (size_t i = 0; i < np * ns * HL_MANIFEST_MAX_SCALARS; i++) val[i] = NAN;
     int incomplete = 0;
     for (size_t p = 0; p < np; p++) {
-        point_sum *q = &ps[p];
+        for (size_t i = 0; i < ns * HL_MANIFEST_MAX_SCALARS; i++) val[i] = NAN;
         for (size_t k = 0; k < ns; k++) {
             hl_sweep_task t;
-            hl_sweep_task_get(s, p * ns + k, &t);
+            size_t ti = p * ns + k;
+            hl_sweep_task_get(s, ti, &t);
             uint64_t target;
-            if (task_target(c, &t, &target)) { free(val); free(ps); return HL_EXIT_INPUT; }
+            if (task_target(c, &t, &target)) { rc = HL_EXIT_INPUT; goto done; }
             static hl_manifest m;
             char why[HL_MSG_LEN];
             task_state st = task_look(&t, target, &m, why, sizeof why);
+            state[ti] = (unsigned char)st;
+            hash[ti][0] = '\0';
             if (st == TS_DONE) {
-                int d = q->n_done++;
-                q->done_seed[d] = t.seed;
-                snprintf(q->hash[d], sizeof q->hash[d], "%s", m.final_hash);
+                int d = n_done[p]++;
+                snprintf(hash[ti], sizeof hash[ti], "%s", m.final_hash);
                 for (int j = 0; j < m.n; j++) {
                     if (!summarised(m.names[j])) continue;
                     int col = -1;
@@ -919,32 +919,21 @@ static int cmd_aggregate(const sweep_ctx *c)
                         col = n_cols++;
                         snprintf(cols[col], sizeof cols[col], "%s", m.names[j]);
                     }
-                    if (col >= 0) val[(p * ns + (size_t)d) * HL_MANIFEST_MAX_SCALARS + (size_t)col] = m.values[j];
+                    if (col >= 0) val[(size_t)d * HL_MANIFEST_MAX_SCALARS + (size_t)col] = m.values[j];
                 }
-            } else if (st == TS_FAILED) {
-                if (q->n_failed < 8) snprintf(q->failed_why[q->n_failed], HL_MSG_LEN, "%s", why);
-                q->failed[q->n_failed++] = t.seed;
-                incomplete = 1;
             } else {
-                q->missing[q->n_missing++] = t.seed;
+                if (st == TS_FAILED)
+                    fprintf(stderr, "vlayer-headless: task %zu (%s, seed %" PRIu64 ") failed: %s\n",
+                            ti, t.point_name, t.seed, why);
                 incomplete = 1;
             }
         }
-    }
-    /* mean and standard error per point and column */
-    double *mean = malloc(sizeof(double) * np * HL_MANIFEST_MAX_SCALARS);
-    double *se = malloc(sizeof(double) * np * HL_MANIFEST_MAX_SCALARS);
-    int *cnt = malloc(sizeof(int) * np * HL_MANIFEST_MAX_SCALARS);
-    double *xs = malloc(sizeof(double) * ns);
-    if (!mean || !se || !cnt || !xs) {
-        free(val); free(ps); free(mean); free(se); free(cnt); free(xs);
-        return hl_fail(HL_EXIT_INPUT, "out of memory");
-    }
-    for (size_t p = 0; p < np; p++)
-        for (int col = 0; col < n_cols; col++) {
+        /* mean and standard error of each column over this point's seeds
+         * (a column first seen at a later point is NaN here: no value) */
+        for (int col = 0; col < HL_MANIFEST_MAX_SCALARS; col++) {
             size_t n = 0;
-            for (int d = 0; d < ps[p].n_done; d++) {
-                double x = val[(p * ns + (size_t)d) * HL_MANIFEST_MAX_SCALARS + (size_t)col];
+            for (int d = 0; d < n_done[p]; d++) {
+                double x = val[(size_t)d * HL_MANIFEST_MAX_SCALARS + (size_t)col];
                 if (isfinite(x)) xs[n++] = x;
             }
             size_t o = p * HL_MANIFEST_MAX_SCALARS + (size_t)col;
@@ -952,6 +941,7 @@ static int cmd_aggregate(const sweep_ctx *c)
             mean[o] = n ? gsl_stats_mean(xs, 1, n) : NAN;
             se[o] = n > 1 ? gsl_stats_sd(xs, 1, n) / sqrt((double)n) : NAN;
         }
+    }
 
     /* a scalar no seed of any point measured (null everywhere) is left out */
     int keep[HL_MANIFEST_MAX_SCALARS];
@@ -960,7 +950,6 @@ static int cmd_aggregate(const sweep_ctx *c)
         for (size_t p = 0; p < np; p++) keep[col] |= cnt[p * HL_MANIFEST_MAX_SCALARS + (size_t)col] > 0;
     }
     char path[HL_SWEEP_PATH + 32];
-    int rc = 0;
     if (make_dirs(s->out) != 0) {
         rc = hl_fail(HL_EXIT_INPUT, "cannot create %s: %s", s->out, strerror(errno));
         goto done;
@@ -991,7 +980,7 @@ static int cmd_aggregate(const sweep_ctx *c)
             size_t o = p * HL_MANIFEST_MAX_SCALARS + (size_t)col;
             if (keep[col]) fprintf(f.f, " %.10g %.10g", mean[o], se[o]);
         }
-        fprintf(f.f, " %d\n", ps[p].n_done);
+        fprintf(f.f, " %d\n", n_done[p]);
     }
     if (hl_atomic_close(&f, 0, msg, sizeof msg)) { rc = hl_fail(HL_EXIT_INPUT, "%s", msg); goto done; }
 
@@ -1010,7 +999,6 @@ static int cmd_aggregate(const sweep_ctx *c)
     for (size_t k = 0; k < ns; k++) fprintf(f.f, "%s%" PRIu64, k ? ", " : "", s->seeds[k]);
     fprintf(f.f, "],\n  \"complete\": %s,\n  \"summary\": [\n", incomplete ? "false" : "true");
     for (size_t p = 0; p < np; p++) {
-        const point_sum *q = &ps[p];
         hl_sweep_task t;
         hl_sweep_task_get(s, p * ns, &t);
         fputs("    {\"point\": ", f.f);
@@ -1022,15 +1010,26 @@ static int cmd_aggregate(const sweep_ctx *c)
             fputs(": ", f.f);
             json_text(f.f, strchr(t.vary_sets[k], '=') + 1);
         }
-        fprintf(f.f, "},\n     \"n_seeds\": %d, \"seeds_done\": [", q->n_done);
-        for (int d = 0; d < q->n_done; d++) fprintf(f.f, "%s%" PRIu64, d ? ", " : "", q->done_seed[d]);
-        fputs("], \"missing\": [", f.f);
-        for (int d = 0; d < q->n_missing; d++) fprintf(f.f, "%s%" PRIu64, d ? ", " : "", q->missing[d]);
-        fputs("], \"failed\": [", f.f);
-        for (int d = 0; d < q->n_failed; d++) fprintf(f.f, "%s%" PRIu64, d ? ", " : "", q->failed[d]);
-        fputs("],\n     \"final_hash\": {", f.f);
-        for (int d = 0; d < q->n_done; d++)
-            fprintf(f.f, "%s\"%" PRIu64 "\": \"%s\"", d ? ", " : "", q->done_seed[d], q->hash[d]);
+        fprintf(f.f, "},\n     \"n_seeds\": %d", n_done[p]);
+        static const char *const lists[3] = { "seeds_done", "missing", "failed" };
+        static const task_state of[3] = { TS_DONE, TS_MISSING, TS_FAILED };
+        for (int l = 0; l < 3; l++) {
+            fprintf(f.f, "%s\"%s\": [", l ? ", " : ", ", lists[l]);
+            for (size_t k = 0, first = 1; k < ns; k++) {
+                task_state st = (task_state)state[p * ns + k];
+                if (st == TS_PARTIAL) st = TS_MISSING; /* interrupted: no result yet */
+                if (st != of[l]) continue;
+                fprintf(f.f, "%s%" PRIu64, first ? "" : ", ", s->seeds[k]);
+                first = 0;
+            }
+            fputs("]", f.f);
+        }
+        fputs(",\n     \"final_hash\": {", f.f);
+        for (size_t k = 0, first = 1; k < ns; k++) {
+            if (state[p * ns + k] != TS_DONE) continue;
+            fprintf(f.f, "%s\"%" PRIu64 "\": \"%s\"", first ? "" : ", ", s->seeds[k], hash[p * ns + k]);
+            first = 0;
+        }
         fputs("},\n     \"mean\": {", f.f);
         for (int col = 0, first = 1; col < n_cols; col++) {
             if (!keep[col]) continue;
@@ -1059,26 +1058,26 @@ static int cmd_aggregate(const sweep_ctx *c)
     printf("sweep %s: %zu points x %d seeds; summary in %s/summary.tsv and %s/summary.json\n",
            s->path, np, s->n_seeds, s->out, s->out);
     for (size_t p = 0; p < np; p++) {
-        const point_sum *q = &ps[p];
-        if (!q->n_missing && !q->n_failed) continue;
+        if (n_done[p] == s->n_seeds) continue;
         hl_sweep_task t;
         hl_sweep_task_get(s, p * ns, &t);
         fprintf(stderr, "vlayer-headless: point %s: %d of %d seeds complete", t.point_name,
-                q->n_done, s->n_seeds);
-        if (q->n_missing) {
-            fputs("; missing seeds", stderr);
-            for (int d = 0; d < q->n_missing; d++) fprintf(stderr, "%s%" PRIu64, d ? ", " : " ", q->missing[d]);
-        }
-        if (q->n_failed) {
-            fputs("; failed seeds", stderr);
-            for (int d = 0; d < q->n_failed; d++) fprintf(stderr, "%s%" PRIu64, d ? ", " : " ", q->failed[d]);
-            fprintf(stderr, " (%s)", q->failed_why[0]);
+                n_done[p], s->n_seeds);
+        for (int l = 0; l < 2; l++) {
+            int first = 1;
+            for (size_t k = 0; k < ns; k++) {
+                task_state st = (task_state)state[p * ns + k];
+                if (st == TS_DONE || (st == TS_FAILED) != (l == 1)) continue;
+                fprintf(stderr, "%s%" PRIu64, first ? (l ? "; failed seeds " : "; missing seeds ") : ", ",
+                        s->seeds[k]);
+                first = 0;
+            }
         }
         fputc('\n', stderr);
     }
     if (incomplete) rc = HL_EXIT_INCOMPLETE;
 done:
-    free(val); free(ps); free(mean); free(se); free(cnt); free(xs);
+    free(state); free(hash); free(n_done); free(val); free(mean); free(se); free(cnt); free(xs);
     return rc;
 }
 

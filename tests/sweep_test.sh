@@ -160,6 +160,20 @@ assert p['n_seeds']==2 and sorted(p['final_hash'])==['3','7'] and p['n']['max_ov
 assert 'wall_s' not in p['mean'] and 'seed' not in p['mean']" "$T/grid/summary.json" 2>"$T/py.err" \
   && ok || bad "summary.json: $(tail -n 2 "$T/py.err")"
 
+# a task whose manifest says it failed: reported, not averaged, not re-run
+m11="$T/grid/drive.gamma=4.0,contact.friction=0.3/seed-3/manifest.json"
+sed 's/"status": "ok"/"status": "VL_ERR_NUMERIC"/' "$m11" >"$T/m11" && cp "$T/m11" "$m11"
+"$H" --sweep "$T/grid.ini" --aggregate >/dev/null 2>"$T/agg.err"
+rc=$?
+if [ "$rc" = 4 ] && grep -q "task 11 (drive.gamma=4.0,contact.friction=0.3, seed 3) failed: status VL_ERR_NUMERIC" "$T/agg.err" \
+   && grep -q "1 of 2 seeds complete; failed seeds 3" "$T/agg.err"; then ok
+else bad "--aggregate with a failed seed: exit $rc, $(cat "$T/agg.err")"; fi
+python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['summary'][5]
+assert p['failed']==[3] and p['seeds_done']==[7] and p['n_seeds']==1 and p['missing']==[], p" "$T/grid/summary.json" 2>"$T/py.err" \
+  && ok || bad "summary.json of a failed seed: $(tail -n 1 "$T/py.err")"
+"$H" --sweep "$T/grid.ini" --task 11 --quiet >/dev/null 2>"$T/stderr"
+[ $? = 3 ] && grep -q "failed before" "$T/stderr" && ok || bad "--task of a failed task: not exit 3: $(cat "$T/stderr")"
+
 # --------------------------------------------------------------- slurm
 "$H" --sweep "$T/grid.ini" --slurm --steps 900 --set contact.restitution=0.85 >"$T/job.sh" 2>"$T/stderr"
 if grep -qx '#SBATCH --array=0-11' "$T/job.sh" && grep -q '^#SBATCH --requeue$' "$T/job.sh" \
