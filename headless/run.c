@@ -113,6 +113,11 @@ static int check_out_dir(hl_run *r)
             const char *clash = hl_outputs_existing(r->out_dir, r->a.resume);
             if (clash)
                 return hl_fail(HL_EXIT_INPUT, "%s/%s exists: not overwritten without --force", r->out_dir, clash);
+            /* a resumed run continues its trajectory; any other run would replace it */
+            char tp[4200];
+            hl_trajectory_path(r, tp, sizeof tp);
+            if (!r->a.resume && access(tp, F_OK) == 0)
+                return hl_fail(HL_EXIT_INPUT, "%s exists: not overwritten without --force", tp);
         }
         return 0;
     }
@@ -199,8 +204,9 @@ static void record_event(hl_run *r, vl_record_kind kind)
 
 static size_t g_printed; /* thermo bytes already on stdout */
 
-/* Steps to the target in chunks; thermo rows and hashes at their steps. */
-static int step_loop(hl_run *r, double *loop_s)
+/* Steps to the target in chunks; thermo rows, hashes and trajectory frames
+ * at their steps. */
+static int step_loop(hl_run *r, double *loop_s, char *msg, size_t msg_len)
 {
     double t0 = hl_now_s();
     double last_ckpt = t0;
@@ -214,6 +220,10 @@ static int step_loop(hl_run *r, double *loop_s)
             uint64_t nh = (n / r->a.hash_every + 1) * r->a.hash_every;
             if (nh < next) next = nh;
         }
+        if (r->a.dump_every) {
+            uint64_t nd = (n / r->a.dump_every + 1) * r->a.dump_every;
+            if (nd < next) next = nd;
+        }
         if (next - n > CHUNK_STEPS) next = n + CHUNK_STEPS;
         c = vl_world_step(r->w, next - n);
         if (c != VL_OK) break;
@@ -226,12 +236,16 @@ static int step_loop(hl_run *r, double *loop_s)
             g_printed = r->thermo.len;
         }
         if (r->a.hash_every && n % r->a.hash_every == 0) record_event(r, VL_RECORD_HASH);
+        if (r->a.dump_every && n % r->a.dump_every == 0 && hl_trajectory_frame(r, msg, msg_len)) {
+            *loop_s = hl_now_s() - t0;
+            return HL_EXIT_INPUT;
+        }
         progress(r, t0, 0);
         if (g_stop) break;
         if (r->a.checkpoint_every_s > 0.0 && hl_now_s() - last_ckpt >= r->a.checkpoint_every_s) {
-            char msg[HL_MSG_LEN];
-            if (write_checkpoint(r, msg, sizeof msg) != 0) {
-                hl_fail(HL_EXIT_INPUT, "periodic checkpoint: %s", msg);
+            char why[HL_MSG_LEN - 32];
+            if (write_checkpoint(r, why, sizeof why) != 0) {
+                snprintf(msg, msg_len, "periodic checkpoint: %s", why);
                 *loop_s = hl_now_s() - t0;
                 return HL_EXIT_INPUT;
             }
@@ -278,26 +292,15 @@ static void log_header(const hl_run *r)
 int hl_run_main(hl_run *r)
 {
     char msg[HL_MSG_LEN];
-    size_t len;
-    r->preset_text = hl_read_preset(r->a.preset, r->preset_path, sizeof r->preset_path, &len, msg);
-    if (!r->preset_text) return hl_fail(HL_EXIT_INPUT, "preset: %s", msg);
+    int rc = hl_scene_build(&r->a, &r->scene, r->a.threads, r->preset_path,
+                            sizeof r->preset_path, &r->preset_text);
+    if (rc) return rc;
     /* preset name for the default output directory */
     char tmp[4096];
     snprintf(tmp, sizeof tmp, "%s", r->preset_path);
     snprintf(r->preset_name, sizeof r->preset_name, "%s", basename(tmp));
     char *dot = strstr(r->preset_name, ".ini");
     if (dot && dot[4] == '\0') *dot = '\0';
-
-    r->scene = vl_scene_default();
-    if (vl_preset_apply(&r->scene, r->preset_text, r->preset_path, msg, sizeof msg) != VL_OK)
-        return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    for (int i = 0; i < r->a.n_sets; i++)
-        if (vl_preset_set(&r->scene, r->a.sets[i], msg, sizeof msg) != VL_OK)
-            return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    if (r->a.have_seed) r->scene.seed = r->a.seed;
-    if (r->a.threads) r->scene.threads = r->a.threads;
-    if (vl_scene_check(&r->scene, msg, sizeof msg) != VL_OK)
-        return hl_scene_error(&r->a, r->preset_path, r->preset_text, msg);
     r->scene_len = vl_preset_write(&r->scene, r->scene_text, sizeof r->scene_text);
     if (r->scene_len >= sizeof r->scene_text) return hl_fail(HL_EXIT_INPUT, "scene text too long");
     if (hl_run_steps(&r->a, &r->scene, &r->target)) return HL_EXIT_INPUT;
@@ -309,7 +312,7 @@ int hl_run_main(hl_run *r)
     if (r->target / THERMO_ROWS_TARGET < r->thermo_every)
         r->thermo_every = r->target / THERMO_ROWS_TARGET ? r->target / THERMO_ROWS_TARGET : 1;
 
-    int rc = hl_alloc_world(r);
+    rc = hl_alloc_world(r);
     if (rc) return rc;
     if (r->a.resume) {
         rc = load_checkpoint(r);
@@ -338,6 +341,14 @@ int hl_run_main(hl_run *r)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
+    char tp[4200];
+    hl_trajectory_path(r, tp, sizeof tp);
+    if (r->a.dump_every) {
+        if (hl_trajectory_open(r, msg, sizeof msg)) return hl_fail(HL_EXIT_INPUT, "%s", msg);
+    } else if (r->a.force && !r->a.resume && unlink(tp) != 0 && errno != ENOENT) {
+        /* --force replaces a whole set: no stale trajectory beside new outputs */
+        return hl_fail(HL_EXIT_INPUT, "cannot remove %s: %s", tp, strerror(errno));
+    }
     log_header(r);
     g_printed = r->thermo.len;
     /* with --checkpoint-every, a kill from here on finds a checkpoint */
@@ -345,9 +356,10 @@ int hl_run_main(hl_run *r)
         return hl_fail(HL_EXIT_INPUT, "%s", msg);
     double loop_s = 0.0;
     double wall0 = hl_now_s();
-    rc = step_loop(r, &loop_s);
+    rc = step_loop(r, &loop_s, msg, sizeof msg);
     double wall = hl_now_s() - wall0;
-    if (rc == HL_EXIT_INPUT) return rc; /* a periodic checkpoint could not be written */
+    if (rc == HL_EXIT_INPUT) return hl_fail(rc, "%s", msg);
+    if (hl_trajectory_close(r, msg, sizeof msg)) return hl_fail(HL_EXIT_INPUT, "%s", msg);
     if (rc == HL_EXIT_INTERRUPT) {
         if (write_checkpoint(r, msg, sizeof msg) != 0)
             return hl_fail(HL_EXIT_INTERRUPT, "interrupted by signal %d; %s", (int)g_stop, msg);
@@ -376,7 +388,8 @@ int hl_run_main(hl_run *r)
     hl_result res = { .preset_path = r->preset_path, .sets = r->a.sets, .n_sets = r->a.n_sets,
                       .scene_text = r->scene_text, .out_dir = r->out_dir, .wall_s = wall,
                       .loop_s = loop_s, .steps_done = done, .rebuilds = rebuilds, .rate = rate,
-                      .resumed_from = r->resumed_from, .status = st };
+                      .resumed_from = r->resumed_from, .status = st,
+                      .trajectory = r->a.dump_every ? "trajectory.xyz" : NULL };
     if (r->a.hash_every) record_event(r, VL_RECORD_END);
     if (hl_write_outputs(r->w, &res, &r->thermo, r->a.hash_every ? &r->record : NULL, msg, sizeof msg))
         return hl_fail(HL_EXIT_INPUT, "%s", msg);

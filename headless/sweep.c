@@ -419,30 +419,34 @@ static const char *no_set(const char *why)
     return strncmp(why, "--set ", 6) ? why : why + 6;
 }
 
-/* The scene of a task; 0, or -1 and a message. */
+/* The scene of a task, assembled as every run's is (vl_scene_assemble);
+ * 0, or -1 and a message. A bad override is first named by its line. */
 static int task_scene(const hl_sweep *s, const hl_sweep_task *t, const char *preset_text,
                       const char *preset_path, int threads, vl_scene *scene, char *msg, size_t msg_len)
 {
     char why[HL_MSG_LEN];
-    *scene = vl_scene_default();
-    if (vl_preset_apply(scene, preset_text, preset_path, why, sizeof why) != VL_OK) {
+    vl_scene work = vl_scene_default();
+    if (vl_preset_apply(&work, preset_text, preset_path, why, sizeof why) != VL_OK) {
         say(msg, msg_len, "%s:%d: [sweep] preset = %s: %s", s->path, s->preset_line, s->preset, why);
         return -1;
     }
     for (int i = 0; i < s->n_set; i++)
-        if (vl_preset_set(scene, s->set[i], why, sizeof why) != VL_OK) {
+        if (vl_preset_set(&work, s->set[i], why, sizeof why) != VL_OK) {
             if (s->set_line[i]) say(msg, msg_len, "%s:%d: [set] %s", s->path, s->set_line[i], no_set(why));
             else say(msg, msg_len, "%s", why); /* a --set of the command line */
             return -1;
         }
     for (int k = 0; k < t->n_vary; k++)
-        if (vl_preset_set(scene, t->vary_sets[k], why, sizeof why) != VL_OK) {
+        if (vl_preset_set(&work, t->vary_sets[k], why, sizeof why) != VL_OK) {
             say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, no_set(why));
             return -1;
         }
-    scene->seed = t->seed;
-    if (threads) scene->threads = threads;
-    if (vl_scene_check(scene, why, sizeof why) != VL_OK) {
+    const char *sets[HL_SWEEP_MAX_SET + HL_SWEEP_MAX_VARY];
+    vl_setup u = { .text = preset_text, .name = preset_path, .sets = sets,
+                   .n_sets = hl_sweep_task_sets(s, t, sets, HL_SWEEP_MAX_SET + HL_SWEEP_MAX_VARY),
+                   .have_seed = 1, .seed = t->seed, .threads = threads };
+    *scene = vl_scene_default();
+    if (vl_scene_assemble(scene, &u, why, sizeof why) != VL_OK) {
         say(msg, msg_len, "%s: task %zu (%s, seed %" PRIu64 "): %s", s->path, t->index,
             t->point_name, t->seed, why);
         return -1;
@@ -616,7 +620,7 @@ static int load(sweep_ctx *c, const hl_args *a)
     char msg[HL_MSG_LEN];
     size_t len;
     c->a = a;
-    char *text = hl_read_file(a->sweep, HL_PRESET_MAX_BYTES, 1, &len, msg, sizeof msg);
+    char *text = hl_read_file(a->sweep, VL_FRONT_PRESET_MAX_BYTES, 1, &len, msg, sizeof msg);
     if (!text) return hl_fail(HL_EXIT_INPUT, "--sweep: %s", msg);
     int rc = hl_sweep_parse(&c->s, text, a->sweep, msg, sizeof msg);
     free(text);
@@ -643,7 +647,8 @@ static int load(sweep_ctx *c, const hl_args *a)
         size_t n = strlen(s->out);
         while (n > 1 && s->out[n - 1] == '/') s->out[--n] = '\0';
     }
-    c->preset_text = hl_read_preset(s->preset, c->preset_path, sizeof c->preset_path, &len, msg);
+    c->preset_text = vl_front_read_preset(s->preset, c->preset_path, sizeof c->preset_path, msg,
+                                          sizeof msg);
     if (!c->preset_text)
         return hl_fail(HL_EXIT_INPUT, "%s:%d: [sweep] preset = %s: %s", s->path, s->preset_line,
                        s->preset, msg);
