@@ -1,5 +1,6 @@
-/* sweep.c -- sweep files (sweep.h): parse, check, expand into tasks, and the
- * four commands --list, --task, --slurm and --aggregate.
+/* sweep.c -- sweep files (sweep.h): parse, check and expand into tasks.
+ * The commands that use them (--list, --task, --slurm, --aggregate) are in
+ * sweep_cmd.c, the manifest reader the summary needs in manifest.c.
  *
  * The file is INI read by libinih, like a preset; its [set] and [vary] keys
  * are preset keys and every value is checked by the one preset reader
@@ -25,13 +26,8 @@
 #include <unistd.h>
 
 #define SLURM_TIME_DEFAULT "1-00:00:00"  /* a day per task unless [sweep] time says */
-#define SLURM_SIGNAL_LEAD_S 120          /* TERM this long before the time limit (Slurm
-                                          * sends it up to a minute late) */
-#define SLURM_CHECKPOINT_S 600.0         /* --checkpoint-every of array tasks unless given */
-#define MANIFEST_MAX_BYTES (1u << 24)    /* a manifest is a few kB plus the scene */
 
-static void say(char *msg, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static void say(char *msg, size_t len, const char *fmt, ...)
+void hl_sweep_say(char *msg, size_t len, const char *fmt, ...)
 {
     if (!msg || !len) return;
     va_list ap;
@@ -84,7 +80,7 @@ static char *reader(char *str, int num, void *stream)
         while (t[used] && t[used] != '\n') used++;
         if (!c->err) {
             c->err = 1;
-            say(c->msg, c->msg_len, "%s:%d: line longer than %d characters", c->s->path, c->line,
+            hl_sweep_say(c->msg, c->msg_len, "%s:%d: line longer than %d characters", c->s->path, c->line,
                 num - 2);
         }
     }
@@ -157,7 +153,7 @@ static int handler(void *user, const char *section, const char *name, const char
     const char *f = s->path;
     int l = c->line;
     if (!*v) {
-        say(c->msg, c->msg_len, "%s:%d: [%s] %s: empty value", f, l, section, name);
+        hl_sweep_say(c->msg, c->msg_len, "%s:%d: [%s] %s: empty value", f, l, section, name);
         return 0;
     }
     if (!strcasecmp(section, "sweep")) {
@@ -171,10 +167,10 @@ static int handler(void *user, const char *section, const char *name, const char
             int rc = parse_seeds(c, v);
             if (rc) {
                 if (rc == -3)
-                    say(c->msg, c->msg_len, "%s:%d: [sweep] seeds = %s: more than %d seeds", f, l,
+                    hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] seeds = %s: more than %d seeds", f, l,
                         value, HL_SWEEP_MAX_SEEDS);
                 else
-                    say(c->msg, c->msg_len, "%s:%d: [sweep] seeds = %s: %s", f, l, value,
+                    hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] seeds = %s: %s", f, l, value,
                         rc == -2 ? "a seed is given twice"
                                  : "expected unsigned integers and ranges lo-hi, comma-separated "
                                    "(1-8 or 1, 2, 7)");
@@ -183,14 +179,14 @@ static int handler(void *user, const char *section, const char *name, const char
         } else if (!strcasecmp(name, "steps") || !strcasecmp(name, "cycles") ||
                    !strcasecmp(name, "duration")) {
             if (s->length != HL_LEN_PRESET) {
-                say(c->msg, c->msg_len, "%s:%d: [sweep] %s = %s: a second run length (give one of "
+                hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] %s = %s: a second run length (give one of "
                     "steps | cycles | duration)", f, l, name, v);
                 return 0;
             }
             char *end;
             if (!strcasecmp(name, "steps")) {
                 if (parse_u64(v, &s->steps) || s->steps == 0) {
-                    say(c->msg, c->msg_len, "%s:%d: [sweep] steps = %s: not a positive integer", f, l, v);
+                    hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] steps = %s: not a positive integer", f, l, v);
                     return 0;
                 }
                 s->length = HL_LEN_STEPS;
@@ -200,7 +196,7 @@ static int handler(void *user, const char *section, const char *name, const char
                 int dur = !strcasecmp(name, "duration");
                 if (dur && *end == 's' && !end[1]) end++; /* "50 s" */
                 if (end == v || *end || !isfinite(x) || x <= 0.0) {
-                    say(c->msg, c->msg_len, "%s:%d: [sweep] %s = %s: not a positive number%s", f, l,
+                    hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] %s = %s: not a positive number%s", f, l,
                         name, v, dur ? " of seconds" : "");
                     return 0;
                 }
@@ -217,45 +213,45 @@ static int handler(void *user, const char *section, const char *name, const char
             /* Slurm's forms: minutes, [d-]h:m[:s]; digits, '-' and ':' only */
             if (strlen(v) >= sizeof s->time || strspn(v, "0123456789-:") != strlen(v) ||
                 !isdigit((unsigned char)v[0])) {
-                say(c->msg, c->msg_len, "%s:%d: [sweep] time = %s: not a Slurm time limit "
+                hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] time = %s: not a Slurm time limit "
                     "(minutes, h:mm:ss or d-hh:mm:ss)", f, l, v);
                 return 0;
             }
             snprintf(s->time, sizeof s->time, "%s", v);
         } else {
-            say(c->msg, c->msg_len, "%s:%d: [sweep] %s: unknown key (allowed: preset seeds steps "
+            hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] %s: unknown key (allowed: preset seeds steps "
                 "cycles duration out time)", f, l, name);
             return 0;
         }
     } else if (!strcasecmp(section, "vary") || !strcasecmp(section, "set")) {
         int vary = !strcasecmp(section, "vary");
         if (!key_form_ok(name)) {
-            say(c->msg, c->msg_len, "%s:%d: [%s] %s: expected a preset key section.key "
+            hl_sweep_say(c->msg, c->msg_len, "%s:%d: [%s] %s: expected a preset key section.key "
                 "(see vlayer-headless --help)", f, l, section, name);
             return 0;
         }
         for (int i = 0; i < s->n_vary; i++)
             if (!strcasecmp(s->vary[i].key, name)) {
-                say(c->msg, c->msg_len, "%s:%d: [%s] %s: already in [vary] at line %d", f, l,
+                hl_sweep_say(c->msg, c->msg_len, "%s:%d: [%s] %s: already in [vary] at line %d", f, l,
                     section, name, s->vary[i].line);
                 return 0;
             }
         for (int i = 0; i < s->n_set; i++) {
             size_t kl = strlen(name);
             if (!strncasecmp(s->set[i], name, kl) && s->set[i][kl] == '=') {
-                say(c->msg, c->msg_len, "%s:%d: [%s] %s: already in [set] at line %d", f, l,
+                hl_sweep_say(c->msg, c->msg_len, "%s:%d: [%s] %s: already in [set] at line %d", f, l,
                     section, name, s->set_line[i]);
                 return 0;
             }
         }
         if (!strcasecmp(name, "run.seed")) {
-            say(c->msg, c->msg_len, "%s:%d: [%s] run.seed: the seeds come from [sweep] seeds", f, l,
+            hl_sweep_say(c->msg, c->msg_len, "%s:%d: [%s] run.seed: the seeds come from [sweep] seeds", f, l,
                 section);
             return 0;
         }
         if (vary) {
             if (s->n_vary == HL_SWEEP_MAX_VARY) {
-                say(c->msg, c->msg_len, "%s:%d: [vary] %s: more than %d keys", f, l, name,
+                hl_sweep_say(c->msg, c->msg_len, "%s:%d: [vary] %s: more than %d keys", f, l, name,
                     HL_SWEEP_MAX_VARY);
                 return 0;
             }
@@ -266,30 +262,30 @@ static int handler(void *user, const char *section, const char *name, const char
             for (char *item = strtok(v, ","); item; item = strtok(NULL, ",")) {
                 char *t = trim(item);
                 if (!*t) {
-                    say(c->msg, c->msg_len, "%s:%d: [vary] %s: an empty value in the list", f, l, name);
+                    hl_sweep_say(c->msg, c->msg_len, "%s:%d: [vary] %s: an empty value in the list", f, l, name);
                     return 0;
                 }
                 if (vk->n_values == HL_SWEEP_MAX_VALUES) {
-                    say(c->msg, c->msg_len, "%s:%d: [vary] %s: more than %d values", f, l, name,
+                    hl_sweep_say(c->msg, c->msg_len, "%s:%d: [vary] %s: more than %d values", f, l, name,
                         HL_SWEEP_MAX_VALUES);
                     return 0;
                 }
                 for (int j = 0; j < vk->n_values; j++)
                     if (!strcmp(vk->values[j], t)) {
-                        say(c->msg, c->msg_len, "%s:%d: [vary] %s: the value %s is given twice", f,
+                        hl_sweep_say(c->msg, c->msg_len, "%s:%d: [vary] %s: the value %s is given twice", f,
                             l, name, t);
                         return 0;
                     }
                 snprintf(vk->values[vk->n_values++], HL_SWEEP_TEXT, "%s", t);
             }
             if (!vk->n_values) {
-                say(c->msg, c->msg_len, "%s:%d: [vary] %s: no values", f, l, name);
+                hl_sweep_say(c->msg, c->msg_len, "%s:%d: [vary] %s: no values", f, l, name);
                 return 0;
             }
             s->n_vary++;
         } else {
             if (s->n_set == HL_SWEEP_MAX_SET) {
-                say(c->msg, c->msg_len, "%s:%d: [set] %s: more than %d keys", f, l, name,
+                hl_sweep_say(c->msg, c->msg_len, "%s:%d: [set] %s: more than %d keys", f, l, name,
                     HL_SWEEP_MAX_SET);
                 return 0;
             }
@@ -297,14 +293,14 @@ static int handler(void *user, const char *section, const char *name, const char
             s->set_line[s->n_set++] = l;
         }
     } else {
-        say(c->msg, c->msg_len, "%s:%d: [%s]: unknown section (allowed: sweep vary set)", f, l,
+        hl_sweep_say(c->msg, c->msg_len, "%s:%d: [%s]: unknown section (allowed: sweep vary set)", f, l,
             section);
         return 0;
     }
     c->err = 0;
     return 1;
 twice:
-    say(c->msg, c->msg_len, "%s:%d: [sweep] %s: given twice", f, l, name);
+    hl_sweep_say(c->msg, c->msg_len, "%s:%d: [sweep] %s: given twice", f, l, name);
     return 0;
 }
 
@@ -327,20 +323,20 @@ int hl_sweep_parse(hl_sweep *s, const char *text, const char *name, char *msg, s
     parse_ctx c = { .s = s, .text = text ? text : "", .msg = msg, .msg_len = msg_len };
     int r = ini_parse_stream(reader, &c, handler, &c);
     if (r < 0) {
-        say(msg, msg_len, "%s: the parser could not allocate memory", s->path);
+        hl_sweep_say(msg, msg_len, "%s: the parser could not allocate memory", s->path);
         return -1;
     }
     if (r > 0 && !c.err) {
-        say(msg, msg_len, "%s:%d: syntax error: expected [section] or key = value", s->path, r);
+        hl_sweep_say(msg, msg_len, "%s:%d: syntax error: expected [section] or key = value", s->path, r);
         return -1;
     }
     if (c.err) return -1;
     if (!s->preset[0]) {
-        say(msg, msg_len, "%s: [sweep] preset is missing", s->path);
+        hl_sweep_say(msg, msg_len, "%s: [sweep] preset is missing", s->path);
         return -1;
     }
     if (!c.seen_seeds) {
-        say(msg, msg_len, "%s: [sweep] seeds is missing (e.g. seeds = 1-8)", s->path);
+        hl_sweep_say(msg, msg_len, "%s: [sweep] seeds is missing (e.g. seeds = 1-8)", s->path);
         return -1;
     }
     if (!s->out[0]) snprintf(s->out, sizeof s->out, "runs/%s", s->name);
@@ -349,7 +345,7 @@ int hl_sweep_parse(hl_sweep *s, const char *text, const char *name, char *msg, s
     if (!s->time[0]) snprintf(s->time, sizeof s->time, "%s", SLURM_TIME_DEFAULT);
     count_tasks(s);
     if (s->n_tasks > HL_SWEEP_MAX_TASKS) {
-        say(msg, msg_len, "%s: %zu tasks (%zu points x %d seeds): more than %d", s->path,
+        hl_sweep_say(msg, msg_len, "%s: %zu tasks (%zu points x %d seeds): more than %d", s->path,
             s->n_tasks, s->n_points, s->n_seeds, HL_SWEEP_MAX_TASKS);
         return -1;
     }
@@ -360,7 +356,7 @@ int hl_sweep_parse(hl_sweep *s, const char *text, const char *name, char *msg, s
 
 /* A value as a directory-name part: blanks dropped, anything but
  * [A-Za-z0-9._+-] (a '/' of g/cm3, say) replaced by '_'. */
-static void name_part(const char *v, char *out, size_t len)
+void hl_sweep_name_part(const char *v, char *out, size_t len)
 {
     size_t o = 0;
     for (const char *p = v; *p && o + 1 < len; p++) {
@@ -371,7 +367,7 @@ static void name_part(const char *v, char *out, size_t len)
     out[o] = '\0';
 }
 
-static void point_of(const hl_sweep *s, size_t point, int idx[HL_SWEEP_MAX_VARY])
+void hl_sweep_point_of(const hl_sweep *s, size_t point, int idx[HL_SWEEP_MAX_VARY])
 {
     size_t rest = point;
     for (int k = s->n_vary - 1; k >= 0; k--) {
@@ -387,14 +383,14 @@ void hl_sweep_task_get(const hl_sweep *s, size_t i, hl_sweep_task *t)
     t->point = i / (size_t)s->n_seeds;
     t->seed = s->seeds[i % (size_t)s->n_seeds];
     int idx[HL_SWEEP_MAX_VARY];
-    point_of(s, t->point, idx);
+    hl_sweep_point_of(s, t->point, idx);
     size_t o = 0;
     t->point_name[0] = '\0';
     for (int k = 0; k < s->n_vary; k++) {
         const char *v = s->vary[k].values[idx[k]];
         snprintf(t->vary_sets[k], sizeof t->vary_sets[k], "%s=%s", s->vary[k].key, v);
         char part[HL_SWEEP_TEXT];
-        name_part(v, part, sizeof part);
+        hl_sweep_name_part(v, part, sizeof part);
         int n = snprintf(t->point_name + o, sizeof t->point_name - o, "%s%s=%s", k ? "," : "",
                          s->vary[k].key, part);
         if (n > 0) o += (size_t)n;
@@ -421,24 +417,24 @@ static const char *no_set(const char *why)
 
 /* The scene of a task, assembled as every run's is (vl_scene_assemble);
  * 0, or -1 and a message. A bad override is first named by its line. */
-static int task_scene(const hl_sweep *s, const hl_sweep_task *t, const char *preset_text,
+int hl_sweep_task_scene(const hl_sweep *s, const hl_sweep_task *t, const char *preset_text,
                       const char *preset_path, int threads, vl_scene *scene, char *msg, size_t msg_len)
 {
     char why[HL_MSG_LEN];
     vl_scene work = vl_scene_default();
     if (vl_preset_apply(&work, preset_text, preset_path, why, sizeof why) != VL_OK) {
-        say(msg, msg_len, "%s:%d: [sweep] preset = %s: %s", s->path, s->preset_line, s->preset, why);
+        hl_sweep_say(msg, msg_len, "%s:%d: [sweep] preset = %s: %s", s->path, s->preset_line, s->preset, why);
         return -1;
     }
     for (int i = 0; i < s->n_set; i++)
         if (vl_preset_set(&work, s->set[i], why, sizeof why) != VL_OK) {
-            if (s->set_line[i]) say(msg, msg_len, "%s:%d: [set] %s", s->path, s->set_line[i], no_set(why));
-            else say(msg, msg_len, "%s", why); /* a --set of the command line */
+            if (s->set_line[i]) hl_sweep_say(msg, msg_len, "%s:%d: [set] %s", s->path, s->set_line[i], no_set(why));
+            else hl_sweep_say(msg, msg_len, "%s", why); /* a --set of the command line */
             return -1;
         }
     for (int k = 0; k < t->n_vary; k++)
         if (vl_preset_set(&work, t->vary_sets[k], why, sizeof why) != VL_OK) {
-            say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, no_set(why));
+            hl_sweep_say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, no_set(why));
             return -1;
         }
     const char *sets[HL_SWEEP_MAX_SET + HL_SWEEP_MAX_VARY];
@@ -447,7 +443,7 @@ static int task_scene(const hl_sweep *s, const hl_sweep_task *t, const char *pre
                    .have_seed = 1, .seed = t->seed, .threads = threads };
     *scene = vl_scene_default();
     if (vl_scene_assemble(scene, &u, why, sizeof why) != VL_OK) {
-        say(msg, msg_len, "%s: task %zu (%s, seed %" PRIu64 "): %s", s->path, t->index,
+        hl_sweep_say(msg, msg_len, "%s: task %zu (%s, seed %" PRIu64 "): %s", s->path, t->index,
             t->point_name, t->seed, why);
         return -1;
     }
@@ -464,7 +460,7 @@ int hl_sweep_check(const hl_sweep *s, const char *preset_text, const char *prese
             char as[2 * HL_SWEEP_TEXT], why[HL_MSG_LEN];
             snprintf(as, sizeof as, "%s=%s", s->vary[k].key, s->vary[k].values[j]);
             if (vl_preset_set(&sc, as, why, sizeof why) != VL_OK) {
-                say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, no_set(why));
+                hl_sweep_say(msg, msg_len, "%s:%d: [vary] %s", s->path, s->vary[k].line, no_set(why));
                 return -1;
             }
         }
@@ -474,10 +470,10 @@ int hl_sweep_check(const hl_sweep *s, const char *preset_text, const char *prese
         for (int j = 0; j < s->vary[k].n_values; j++)
             for (int i = 0; i < j; i++) {
                 char a[HL_SWEEP_TEXT], b[HL_SWEEP_TEXT];
-                name_part(s->vary[k].values[i], a, sizeof a);
-                name_part(s->vary[k].values[j], b, sizeof b);
+                hl_sweep_name_part(s->vary[k].values[i], a, sizeof a);
+                hl_sweep_name_part(s->vary[k].values[j], b, sizeof b);
                 if (!strcmp(a, b)) {
-                    say(msg, msg_len, "%s:%d: [vary] %s: the values %s and %s share the directory "
+                    hl_sweep_say(msg, msg_len, "%s:%d: [vary] %s: the values %s and %s share the directory "
                         "name %s=%s: give them in one spelling", s->path, s->vary[k].line,
                         s->vary[k].key, s->vary[k].values[i], s->vary[k].values[j], s->vary[k].key, a);
                     return -1;
@@ -488,620 +484,7 @@ int hl_sweep_check(const hl_sweep *s, const char *preset_text, const char *prese
         hl_sweep_task t;
         hl_sweep_task_get(s, p * (size_t)s->n_seeds, &t);
         vl_scene sc;
-        if (task_scene(s, &t, preset_text, preset_path, 0, &sc, msg, msg_len)) return -1;
+        if (hl_sweep_task_scene(s, &t, preset_text, preset_path, 0, &sc, msg, msg_len)) return -1;
     }
     return 0;
-}
-
-/* ---------------------------------------------------------- manifests */
-
-static const char *skip_ws(const char *p)
-{
-    while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r') p++;
-    return p;
-}
-
-/* A JSON string at p ('"'); copies up to len-1 bytes (escapes kept as the
- * escaped character); returns the byte after it, NULL if unterminated. */
-static const char *json_string(const char *p, char *out, size_t len)
-{
-    size_t o = 0;
-    for (p++; *p && *p != '"'; p++) {
-        if (*p == '\\') {
-            p++;
-            if (!*p) return NULL;
-        }
-        if (out && o + 1 < len) out[o++] = *p;
-    }
-    if (out && len) out[o] = '\0';
-    return *p == '"' ? p + 1 : NULL;
-}
-
-/* Skips a nested object or array at p. */
-static const char *json_skip_nested(const char *p)
-{
-    int depth = 0;
-    while (*p) {
-        if (*p == '"') {
-            p = json_string(p, NULL, 0);
-            if (!p) return NULL;
-            continue;
-        }
-        if (*p == '{' || *p == '[') depth++;
-        else if (*p == '}' || *p == ']') {
-            if (--depth == 0) return p + 1;
-        }
-        p++;
-    }
-    return NULL;
-}
-
-int hl_manifest_parse(const char *text, hl_manifest *m, char *msg, size_t msg_len)
-{
-    memset(m, 0, sizeof *m);
-    const char *p = skip_ws(text);
-    if (*p != '{') {
-        say(msg, msg_len, "not a JSON object");
-        return -1;
-    }
-    p = skip_ws(p + 1);
-    while (*p != '}') {
-        char key[64];
-        if (*p != '"' || !(p = json_string(p, key, sizeof key))) goto bad;
-        p = skip_ws(p);
-        if (*p != ':') goto bad;
-        p = skip_ws(p + 1);
-        double x;
-        int number = 0;
-        if (*p == '"') {
-            char val[64];
-            if (!(p = json_string(p, val, sizeof val))) goto bad;
-            if (!strcmp(key, "status")) snprintf(m->status, sizeof m->status, "%s", val);
-            if (!strcmp(key, "final_hash")) snprintf(m->final_hash, sizeof m->final_hash, "%.23s", val);
-        } else if (*p == '{' || *p == '[') {
-            if (!(p = json_skip_nested(p))) goto bad;
-        } else if (!strncmp(p, "null", 4)) {
-            x = NAN;
-            number = 1;
-            p += 4;
-        } else if (!strncmp(p, "true", 4) || !strncmp(p, "false", 5)) {
-            p += *p == 't' ? 4 : 5;
-        } else {
-            char *end;
-            x = strtod(p, &end);
-            if (end == p) goto bad;
-            p = end;
-            number = 1;
-        }
-        if (number && m->n < HL_MANIFEST_MAX_SCALARS) {
-            snprintf(m->names[m->n], sizeof m->names[0], "%s", key);
-            m->values[m->n++] = x;
-        }
-        p = skip_ws(p);
-        if (*p == ',') p = skip_ws(p + 1);
-        else if (*p != '}') goto bad;
-    }
-    if (!m->status[0]) {
-        say(msg, msg_len, "no \"status\"");
-        return -1;
-    }
-    return 0;
-bad:
-    say(msg, msg_len, "not the JSON of a manifest near byte %td", p ? p - text : (ptrdiff_t)-1);
-    return -1;
-}
-
-/* Manifest scalars left out of the summary: they say how and where a task
- * ran (a resumed or requeued task has others), not what it computed, so a
- * summary is the same wherever the sweep ran. seed is the ensemble index. */
-static const char *const not_summarised[] = { "layout", "seed", "resumed_from", "wall_s", "loop_s",
-                                              "steps_this_process", "rebuilds_this_process",
-                                              "particle_steps_per_s", "threads", NULL };
-
-static int summarised(const char *name)
-{
-    for (int i = 0; not_summarised[i]; i++)
-        if (!strcmp(name, not_summarised[i])) return 0;
-    return 1;
-}
-
-/* ------------------------------------------------------------- commands */
-
-/* The sweep of the command line: file, overrides, and the preset it names. */
-typedef struct sweep_ctx {
-    hl_sweep s;
-    char *preset_text;
-    char preset_path[HL_SWEEP_PATH];
-    const hl_args *a;
-} sweep_ctx;
-
-static int load(sweep_ctx *c, const hl_args *a)
-{
-    char msg[HL_MSG_LEN];
-    size_t len;
-    c->a = a;
-    char *text = hl_read_file(a->sweep, VL_FRONT_PRESET_MAX_BYTES, 1, &len, msg, sizeof msg);
-    if (!text) return hl_fail(HL_EXIT_INPUT, "--sweep: %s", msg);
-    int rc = hl_sweep_parse(&c->s, text, a->sweep, msg, sizeof msg);
-    free(text);
-    if (rc) return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    hl_sweep *s = &c->s;
-    /* the command line's --set, run length and --out apply to every task */
-    for (int i = 0; i < a->n_sets; i++) {
-        if (s->n_set == HL_SWEEP_MAX_SET)
-            return hl_fail(HL_EXIT_INPUT, "--set: more than %d overrides with [set]", HL_SWEEP_MAX_SET);
-        for (int k = 0; k < s->n_vary; k++) {
-            size_t kl = strlen(s->vary[k].key);
-            if (!strncasecmp(a->sets[i], s->vary[k].key, kl) && a->sets[i][kl] == '=')
-                return hl_fail(HL_EXIT_INPUT, "--set %s: %s is in [vary] (%s:%d)", a->sets[i],
-                               s->vary[k].key, s->path, s->vary[k].line);
-        }
-        snprintf(s->set[s->n_set], sizeof s->set[0], "%s", a->sets[i]);
-        s->set_line[s->n_set++] = 0;
-    }
-    if (a->steps) { s->length = HL_LEN_STEPS; s->steps = a->steps; }
-    else if (a->cycles > 0.0) { s->length = HL_LEN_CYCLES; s->cycles = a->cycles; }
-    else if (a->duration_s > 0.0) { s->length = HL_LEN_DURATION; s->duration_s = a->duration_s; }
-    if (a->out) {
-        snprintf(s->out, sizeof s->out, "%s", a->out);
-        size_t n = strlen(s->out);
-        while (n > 1 && s->out[n - 1] == '/') s->out[--n] = '\0';
-    }
-    c->preset_text = vl_front_read_preset(s->preset, c->preset_path, sizeof c->preset_path, msg,
-                                          sizeof msg);
-    if (!c->preset_text)
-        return hl_fail(HL_EXIT_INPUT, "%s:%d: [sweep] preset = %s: %s", s->path, s->preset_line,
-                       s->preset, msg);
-    if (hl_sweep_check(s, c->preset_text, c->preset_path, msg, sizeof msg))
-        return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    return 0;
-}
-
-/* The run's arguments for task t (pointers into c and t). */
-static void task_args(const sweep_ctx *c, const hl_sweep_task *t, hl_args *a)
-{
-    const hl_sweep *s = &c->s;
-    const hl_args *cl = c->a;
-    memset(a, 0, sizeof *a);
-    a->preset = s->preset;
-    a->n_sets = hl_sweep_task_sets(s, t, a->sets, HL_MAX_SETS);
-    a->have_seed = 1;
-    a->seed = t->seed;
-    a->n_lengths = s->length != HL_LEN_PRESET;
-    if (s->length == HL_LEN_STEPS) a->steps = s->steps;
-    if (s->length == HL_LEN_CYCLES) a->cycles = s->cycles;
-    if (s->length == HL_LEN_DURATION) a->duration_s = s->duration_s;
-    a->out = t->dir;
-    a->threads = cl->threads;
-    a->quiet = cl->quiet;
-    a->checkpoint_every_s = cl->checkpoint_every_s;
-}
-
-/* The last step of task t. */
-static int task_target(const sweep_ctx *c, const hl_sweep_task *t, uint64_t *target)
-{
-    char msg[HL_MSG_LEN];
-    vl_scene sc;
-    if (task_scene(&c->s, t, c->preset_text, c->preset_path, 0, &sc, msg, sizeof msg))
-        return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    hl_args a;
-    task_args(c, t, &a);
-    return hl_run_steps(&a, &sc, target) ? HL_EXIT_INPUT : 0;
-}
-
-typedef enum task_state { TS_MISSING, TS_PARTIAL, TS_DONE, TS_FAILED } task_state;
-
-/* What a task's directory holds: a complete run (its manifest at the target
- * step with status ok), a failed one, a checkpoint, or nothing. */
-static task_state task_look(const hl_sweep_task *t, uint64_t target, hl_manifest *m, char *why,
-                            size_t why_len)
-{
-    char path[sizeof t->dir + 16];
-    snprintf(path, sizeof path, "%s/manifest.json", t->dir);
-    size_t len;
-    char msg[HL_MSG_LEN];
-    char *text = hl_read_file(path, MANIFEST_MAX_BYTES, 1, &len, msg, sizeof msg);
-    if (text) {
-        int bad = hl_manifest_parse(text, m, msg, sizeof msg);
-        free(text);
-        if (bad) {
-            say(why, why_len, "%s: %s", path, msg);
-            return TS_FAILED;
-        }
-        if (strcmp(m->status, "ok")) {
-            say(why, why_len, "status %s (%s)", m->status, path);
-            return TS_FAILED;
-        }
-        for (int i = 0; i < m->n; i++)
-            if (!strcmp(m->names[i], "steps") && m->values[i] == (double)target) return TS_DONE;
-        /* a manifest of another run length: run on from the checkpoint */
-    }
-    snprintf(path, sizeof path, "%s/checkpoint.bin", t->dir);
-    return access(path, F_OK) == 0 ? TS_PARTIAL : TS_MISSING;
-}
-
-static void print_overrides(FILE *f, const hl_sweep_task *t)
-{
-    if (!t->n_vary) fputs("-", f);
-    for (int k = 0; k < t->n_vary; k++) fprintf(f, "%s%s", k ? " " : "", t->vary_sets[k]);
-}
-
-static int cmd_list(const sweep_ctx *c)
-{
-    for (size_t i = 0; i < c->s.n_tasks; i++) {
-        hl_sweep_task t;
-        hl_sweep_task_get(&c->s, i, &t);
-        printf("%zu\t", i);
-        print_overrides(stdout, &t);
-        printf("\t%" PRIu64 "\t%s\n", t.seed, t.dir);
-    }
-    fflush(stdout);
-    return ferror(stdout) ? HL_EXIT_INPUT : 0;
-}
-
-static int cmd_task(sweep_ctx *c, hl_run *r)
-{
-    const hl_sweep *s = &c->s;
-    if (r->a.task >= s->n_tasks)
-        return hl_fail(HL_EXIT_INPUT, "--task %" PRIu64 ": the sweep %s has tasks 0..%zu", r->a.task,
-                       s->path, s->n_tasks - 1);
-    static hl_sweep_task t; /* r->a points into it */
-    hl_sweep_task_get(s, (size_t)r->a.task, &t);
-    uint64_t target;
-    int rc = task_target(c, &t, &target);
-    if (rc) return rc;
-    static hl_manifest m;
-    char why[HL_MSG_LEN];
-    static char ckpt[sizeof t.dir + 16];
-    task_state st = task_look(&t, target, &m, why, sizeof why);
-    if (st == TS_DONE) {
-        printf("sweep %s task %zu (%s, seed %" PRIu64 "): complete in %s, final_hash %s\n", s->path,
-               t.index, t.point_name, t.seed, t.dir, m.final_hash);
-        return 0;
-    }
-    if (st == TS_FAILED)
-        return hl_fail(HL_EXIT_NUMERIC, "sweep %s task %zu failed before: %s; remove %s to run it "
-                       "again", s->path, t.index, why, t.dir);
-    task_args(c, &t, &r->a);
-    /* the task's directory belongs to the sweep: outputs of an unfinished
-     * run there are replaced, its checkpoint continued */
-    r->a.force = 1;
-    if (st == TS_PARTIAL) {
-        snprintf(ckpt, sizeof ckpt, "%s/checkpoint.bin", t.dir);
-        r->a.resume = ckpt;
-    }
-    printf("sweep %s task %zu of %zu: %s, seed %" PRIu64 "%s\n", s->path, t.index, s->n_tasks,
-           t.point_name, t.seed, st == TS_PARTIAL ? ", continuing from its checkpoint" : "");
-    fflush(stdout);
-    return hl_run_main(r);
-}
-
-/* Single-quoted for sh. */
-static void sh_quote(FILE *f, const char *v)
-{
-    fputc('\'', f);
-    for (const char *p = v; *p; p++) {
-        if (*p == '\'') fputs("'\\''", f);
-        else fputc(*p, f);
-    }
-    fputc('\'', f);
-}
-
-static int make_dirs(const char *dir)
-{
-    char p[HL_SWEEP_PATH];
-    snprintf(p, sizeof p, "%s", dir);
-    for (char *q = p + 1; *q; q++) {
-        if (*q != '/') continue;
-        *q = '\0';
-        if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-        *q = '/';
-    }
-    return mkdir(p, 0777) != 0 && errno != EEXIST ? -1 : 0;
-}
-
-static int cmd_slurm(const sweep_ctx *c)
-{
-    const hl_sweep *s = &c->s;
-    const hl_args *a = c->a;
-    char bin[PATH_MAX], file[PATH_MAX], cwd[PATH_MAX], msg[HL_MSG_LEN];
-    if (!realpath("/proc/self/exe", bin)) snprintf(bin, sizeof bin, "vlayer-headless");
-    if (!realpath(s->path, file)) return hl_fail(HL_EXIT_INPUT, "--sweep %s: %s", s->path, strerror(errno));
-    if (!getcwd(cwd, sizeof cwd)) return hl_fail(HL_EXIT_INPUT, "getcwd: %s", strerror(errno));
-    hl_sweep_task t;
-    hl_sweep_task_get(s, 0, &t);
-    vl_scene sc;
-    if (task_scene(s, &t, c->preset_text, c->preset_path, a->threads, &sc, msg, sizeof msg))
-        return hl_fail(HL_EXIT_INPUT, "%s", msg);
-    /* Slurm writes the logs but does not create their directory */
-    char logs[HL_SWEEP_PATH + 16];
-    snprintf(logs, sizeof logs, "%s/slurm", s->out);
-    if (make_dirs(logs) != 0) return hl_fail(HL_EXIT_INPUT, "cannot create %s: %s", logs, strerror(errno));
-    double every = a->checkpoint_every_s > 0.0 ? a->checkpoint_every_s : SLURM_CHECKPOINT_S;
-    printf("#!/bin/sh\n");
-    printf("# Slurm array of the sweep %s: %zu tasks (%zu points x %d seeds).\n", s->path,
-           s->n_tasks, s->n_points, s->n_seeds);
-    printf("# Written by vlayer-headless --sweep --slurm; submit with sbatch (options given to\n"
-           "# sbatch override these). A task that is complete exits at once; a preempted or\n"
-           "# signalled one writes a checkpoint and, requeued, continues from it.\n");
-    printf("#SBATCH --job-name=vlayer-%s\n", s->name);
-    printf("#SBATCH --array=0-%zu\n", s->n_tasks - 1);
-    printf("#SBATCH --ntasks=1\n");
-    printf("#SBATCH --cpus-per-task=%d\n", sc.threads);
-    printf("#SBATCH --time=%s\n", s->time);
-    printf("#SBATCH --requeue\n");
-    printf("#SBATCH --open-mode=append\n"); /* a requeued task keeps its first log */
-    printf("#SBATCH --signal=TERM@%d\n", SLURM_SIGNAL_LEAD_S);
-    printf("#SBATCH --chdir=%s\n", cwd);
-    printf("#SBATCH --output=%s/%%A_%%a.log\n", logs);
-    printf("exec srun --ntasks=1 --cpus-per-task=%d ", sc.threads);
-    sh_quote(stdout, bin);
-    fputs(" --sweep ", stdout);
-    sh_quote(stdout, file);
-    printf(" --task \"$SLURM_ARRAY_TASK_ID\" --checkpoint-every %g --quiet", every);
-    for (int i = 0; i < a->n_sets; i++) {
-        fputs(" --set ", stdout);
-        sh_quote(stdout, a->sets[i]);
-    }
-    if (a->steps) printf(" --steps %" PRIu64, a->steps);
-    if (a->cycles > 0.0) printf(" --cycles %.17g", a->cycles);
-    if (a->duration_s > 0.0) printf(" --duration %.17g", a->duration_s);
-    if (a->threads) printf(" --threads %d", a->threads);
-    if (a->out) {
-        fputs(" --out ", stdout);
-        sh_quote(stdout, a->out);
-    }
-    fputc('\n', stdout);
-    fflush(stdout);
-    return ferror(stdout) ? HL_EXIT_INPUT : 0;
-}
-
-
-static void json_text(FILE *f, const char *v)
-{
-    fputc('"', f);
-    for (const char *p = v; *p; p++) {
-        unsigned char ch = (unsigned char)*p;
-        if (ch == '"' || ch == '\\') fprintf(f, "\\%c", ch);
-        else if (ch < 0x20) fprintf(f, "\\u%04x", ch);
-        else fputc(ch, f);
-    }
-    fputc('"', f);
-}
-
-static void json_number(FILE *f, double x)
-{
-    if (isfinite(x)) fprintf(f, "%.17g", x);
-    else fputs("null", f);
-}
-
-static int cmd_aggregate(const sweep_ctx *c)
-{
-    const hl_sweep *s = &c->s;
-    char msg[HL_MSG_LEN];
-    size_t np = s->n_points, ns = (size_t)s->n_seeds;
-    /* columns: the summarised scalars in the order of the first manifest */
-    static char cols[HL_MANIFEST_MAX_SCALARS][64];
-    int n_cols = 0;
-    /* per task: what its directory holds and its hash; per point: the
-     * scalars of its seeds (reused), their mean, standard error and count */
-    unsigned char *state = malloc(s->n_tasks);
-    char (*hash)[24] = malloc(sizeof *hash * s->n_tasks);
-    int *n_done = calloc(np, sizeof *n_done);
-    double *val = malloc(sizeof(double) * ns * HL_MANIFEST_MAX_SCALARS);
-    double *mean = malloc(sizeof(double) * np * HL_MANIFEST_MAX_SCALARS);
-    double *se = malloc(sizeof(double) * np * HL_MANIFEST_MAX_SCALARS);
-    int *cnt = malloc(sizeof(int) * np * HL_MANIFEST_MAX_SCALARS);
-    double *xs = malloc(sizeof(double) * ns);
-    int rc = 0;
-    if (!state || !hash || !n_done || !val || !mean || !se || !cnt || !xs) {
-        rc = hl_fail(HL_EXIT_INPUT, "out of memory for the summary of %zu tasks", s->n_tasks);
-        goto done;
-    }
-    int incomplete = 0;
-    for (size_t p = 0; p < np; p++) {
-        for (size_t i = 0; i < ns * HL_MANIFEST_MAX_SCALARS; i++) val[i] = NAN;
-        for (size_t k = 0; k < ns; k++) {
-            hl_sweep_task t;
-            size_t ti = p * ns + k;
-            hl_sweep_task_get(s, ti, &t);
-            uint64_t target;
-            if (task_target(c, &t, &target)) { rc = HL_EXIT_INPUT; goto done; }
-            static hl_manifest m;
-            char why[HL_MSG_LEN];
-            task_state st = task_look(&t, target, &m, why, sizeof why);
-            state[ti] = (unsigned char)st;
-            hash[ti][0] = '\0';
-            if (st == TS_DONE) {
-                int d = n_done[p]++;
-                snprintf(hash[ti], sizeof hash[ti], "%s", m.final_hash);
-                for (int j = 0; j < m.n; j++) {
-                    if (!summarised(m.names[j])) continue;
-                    int col = -1;
-                    for (int cc = 0; cc < n_cols; cc++)
-                        if (!strcmp(cols[cc], m.names[j])) col = cc;
-                    if (col < 0 && n_cols < HL_MANIFEST_MAX_SCALARS) {
-                        col = n_cols++;
-                        snprintf(cols[col], sizeof cols[col], "%s", m.names[j]);
-                    }
-                    if (col >= 0) val[(size_t)d * HL_MANIFEST_MAX_SCALARS + (size_t)col] = m.values[j];
-                }
-            } else {
-                if (st == TS_FAILED)
-                    fprintf(stderr, "vlayer-headless: task %zu (%s, seed %" PRIu64 ") failed: %s\n",
-                            ti, t.point_name, t.seed, why);
-                incomplete = 1;
-            }
-        }
-        /* mean and standard error of each column over this point's seeds
-         * (a column first seen at a later point is NaN here: no value) */
-        for (int col = 0; col < HL_MANIFEST_MAX_SCALARS; col++) {
-            size_t n = 0;
-            for (int d = 0; d < n_done[p]; d++) {
-                double x = val[(size_t)d * HL_MANIFEST_MAX_SCALARS + (size_t)col];
-                if (isfinite(x)) xs[n++] = x;
-            }
-            size_t o = p * HL_MANIFEST_MAX_SCALARS + (size_t)col;
-            cnt[o] = (int)n;
-            mean[o] = n ? gsl_stats_mean(xs, 1, n) : NAN;
-            se[o] = n > 1 ? gsl_stats_sd(xs, 1, n) / sqrt((double)n) : NAN;
-        }
-    }
-
-    /* a scalar no seed of any point measured (null everywhere) is left out */
-    int keep[HL_MANIFEST_MAX_SCALARS];
-    for (int col = 0; col < n_cols; col++) {
-        keep[col] = 0;
-        for (size_t p = 0; p < np; p++) keep[col] |= cnt[p * HL_MANIFEST_MAX_SCALARS + (size_t)col] > 0;
-    }
-    char path[HL_SWEEP_PATH + 32];
-    if (make_dirs(s->out) != 0) {
-        rc = hl_fail(HL_EXIT_INPUT, "cannot create %s: %s", s->out, strerror(errno));
-        goto done;
-    }
-    snprintf(path, sizeof path, "%s/summary.tsv", s->out);
-    hl_atomic f;
-    if (hl_atomic_open(&f, path, msg, sizeof msg)) { rc = hl_fail(HL_EXIT_INPUT, "%s", msg); goto done; }
-    fprintf(f.f, "# vlayer sweep summary of %s: preset %s, %zu points x %d seeds\n", s->path,
-            s->preset, np, s->n_seeds);
-    fprintf(f.f, "# per point: the mean over its complete seeds of each manifest scalar and its "
-            "standard error (sample standard deviation / sqrt(n)); n_seeds: seeds complete\n");
-    fputs("#", f.f);
-    for (int k = 0; k < s->n_vary; k++) fprintf(f.f, " %s", s->vary[k].key);
-    if (!s->n_vary) fputs(" point", f.f);
-    for (int col = 0; col < n_cols; col++)
-        if (keep[col]) fprintf(f.f, " %s %s_se", cols[col], cols[col]);
-    fputs(" n_seeds\n", f.f);
-    for (size_t p = 0; p < np; p++) {
-        int idx[HL_SWEEP_MAX_VARY];
-        point_of(s, p, idx);
-        for (int k = 0; k < s->n_vary; k++) {
-            char part[HL_SWEEP_TEXT];
-            name_part(s->vary[k].values[idx[k]], part, sizeof part);
-            fprintf(f.f, "%s%s", k ? " " : "", part);
-        }
-        if (!s->n_vary) fputs("base", f.f);
-        for (int col = 0; col < n_cols; col++) {
-            size_t o = p * HL_MANIFEST_MAX_SCALARS + (size_t)col;
-            if (keep[col]) fprintf(f.f, " %.10g %.10g", mean[o], se[o]);
-        }
-        fprintf(f.f, " %d\n", n_done[p]);
-    }
-    if (hl_atomic_close(&f, 0, msg, sizeof msg)) { rc = hl_fail(HL_EXIT_INPUT, "%s", msg); goto done; }
-
-    snprintf(path, sizeof path, "%s/summary.json", s->out);
-    if (hl_atomic_open(&f, path, msg, sizeof msg)) { rc = hl_fail(HL_EXIT_INPUT, "%s", msg); goto done; }
-    fputs("{\n  \"format\": \"vlayer-sweep-summary 1\",\n  \"sweep\": ", f.f);
-    json_text(f.f, s->path);
-    fputs(",\n  \"preset\": ", f.f);
-    json_text(f.f, s->preset);
-    fputs(",\n  \"overrides\": [", f.f);
-    for (int i = 0; i < s->n_set; i++) {
-        fputs(i ? ", " : "", f.f);
-        json_text(f.f, s->set[i]);
-    }
-    fprintf(f.f, "],\n  \"points\": %zu,\n  \"seeds\": [", np);
-    for (size_t k = 0; k < ns; k++) fprintf(f.f, "%s%" PRIu64, k ? ", " : "", s->seeds[k]);
-    fprintf(f.f, "],\n  \"complete\": %s,\n  \"summary\": [\n", incomplete ? "false" : "true");
-    for (size_t p = 0; p < np; p++) {
-        hl_sweep_task t;
-        hl_sweep_task_get(s, p * ns, &t);
-        fputs("    {\"point\": ", f.f);
-        json_text(f.f, t.point_name);
-        fputs(", \"values\": {", f.f);
-        for (int k = 0; k < t.n_vary; k++) {
-            fprintf(f.f, "%s", k ? ", " : "");
-            json_text(f.f, s->vary[k].key);
-            fputs(": ", f.f);
-            json_text(f.f, strchr(t.vary_sets[k], '=') + 1);
-        }
-        fprintf(f.f, "},\n     \"n_seeds\": %d", n_done[p]);
-        static const char *const lists[3] = { "seeds_done", "missing", "failed" };
-        static const task_state of[3] = { TS_DONE, TS_MISSING, TS_FAILED };
-        for (int l = 0; l < 3; l++) {
-            fprintf(f.f, "%s\"%s\": [", l ? ", " : ", ", lists[l]);
-            for (size_t k = 0, first = 1; k < ns; k++) {
-                task_state st = (task_state)state[p * ns + k];
-                if (st == TS_PARTIAL) st = TS_MISSING; /* interrupted: no result yet */
-                if (st != of[l]) continue;
-                fprintf(f.f, "%s%" PRIu64, first ? "" : ", ", s->seeds[k]);
-                first = 0;
-            }
-            fputs("]", f.f);
-        }
-        fputs(",\n     \"final_hash\": {", f.f);
-        for (size_t k = 0, first = 1; k < ns; k++) {
-            if (state[p * ns + k] != TS_DONE) continue;
-            fprintf(f.f, "%s\"%" PRIu64 "\": \"%s\"", first ? "" : ", ", s->seeds[k], hash[p * ns + k]);
-            first = 0;
-        }
-        fputs("},\n     \"mean\": {", f.f);
-        for (int col = 0, first = 1; col < n_cols; col++) {
-            if (!keep[col]) continue;
-            fprintf(f.f, "%s\"%s\": ", first ? "" : ", ", cols[col]);
-            first = 0;
-            json_number(f.f, mean[p * HL_MANIFEST_MAX_SCALARS + (size_t)col]);
-        }
-        fputs("},\n     \"stderr\": {", f.f);
-        for (int col = 0, first = 1; col < n_cols; col++) {
-            if (!keep[col]) continue;
-            fprintf(f.f, "%s\"%s\": ", first ? "" : ", ", cols[col]);
-            first = 0;
-            json_number(f.f, se[p * HL_MANIFEST_MAX_SCALARS + (size_t)col]);
-        }
-        fputs("},\n     \"n\": {", f.f);
-        for (int col = 0, first = 1; col < n_cols; col++) {
-            if (!keep[col]) continue;
-            fprintf(f.f, "%s\"%s\": %d", first ? "" : ", ", cols[col], cnt[p * HL_MANIFEST_MAX_SCALARS + (size_t)col]);
-            first = 0;
-        }
-        fprintf(f.f, "}}%s\n", p + 1 < np ? "," : "");
-    }
-    fputs("  ]\n}\n", f.f);
-    if (hl_atomic_close(&f, 0, msg, sizeof msg)) { rc = hl_fail(HL_EXIT_INPUT, "%s", msg); goto done; }
-
-    printf("sweep %s: %zu points x %d seeds; summary in %s/summary.tsv and %s/summary.json\n",
-           s->path, np, s->n_seeds, s->out, s->out);
-    for (size_t p = 0; p < np; p++) {
-        if (n_done[p] == s->n_seeds) continue;
-        hl_sweep_task t;
-        hl_sweep_task_get(s, p * ns, &t);
-        fprintf(stderr, "vlayer-headless: point %s: %d of %d seeds complete", t.point_name,
-                n_done[p], s->n_seeds);
-        for (int l = 0; l < 2; l++) {
-            int first = 1;
-            for (size_t k = 0; k < ns; k++) {
-                task_state st = (task_state)state[p * ns + k];
-                if (st == TS_DONE || (st == TS_FAILED) != (l == 1)) continue;
-                fprintf(stderr, "%s%" PRIu64, first ? (l ? "; failed seeds " : "; missing seeds ") : ", ",
-                        s->seeds[k]);
-                first = 0;
-            }
-        }
-        fputc('\n', stderr);
-    }
-    if (incomplete) rc = HL_EXIT_INCOMPLETE;
-done:
-    free(state); free(hash); free(n_done); free(val); free(mean); free(se); free(cnt); free(xs);
-    return rc;
-}
-
-int hl_sweep_main(hl_run *r)
-{
-    static sweep_ctx c; /* large: off the stack */
-    static hl_args cl;  /* the command line, kept: a task's arguments replace r->a */
-    cl = r->a;
-    int rc = load(&c, &cl);
-    if (!rc) {
-        switch (cl.sweep_mode) {
-        case HL_SWEEP_LIST: rc = cmd_list(&c); break;
-        case HL_SWEEP_TASK: rc = cmd_task(&c, r); break;
-        case HL_SWEEP_SLURM: rc = cmd_slurm(&c); break;
-        case HL_SWEEP_AGGREGATE: rc = cmd_aggregate(&c); break;
-        default: rc = hl_fail(HL_EXIT_INPUT, "--sweep needs one of --list, --task I, --slurm, --aggregate");
-        }
-    }
-    free(c.preset_text);
-    c.preset_text = NULL;
-    return rc;
 }

@@ -84,8 +84,21 @@ void hl_sweep_task_get(const hl_sweep *s, size_t i, hl_sweep_task *t);
  * [vary] values. Returns the count; pointers into s and t. */
 int hl_sweep_task_sets(const hl_sweep *s, const hl_sweep_task *t, const char **sets, int max);
 
-/* --sweep FILE --list | --task I | --slurm | --aggregate (a: the command line). */
+/* --sweep FILE --list | --task I | --slurm | --aggregate (a: the command line;
+ * sweep_cmd.c). */
 int hl_sweep_main(hl_run *r);
+
+/* Shared by sweep.c and sweep_cmd.c: vsnprintf into a message buffer that
+ * may be NULL; a value as a directory-name part (blanks dropped, anything but
+ * [A-Za-z0-9._+-] replaced by '_'); the [vary] value indices of a grid point;
+ * the scene of a task, assembled as every run's is (vl_scene_assemble): 0, or
+ * -1 and a message naming the sweep file's line of a bad override. */
+void hl_sweep_say(char *msg, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+void hl_sweep_name_part(const char *v, char *out, size_t len);
+void hl_sweep_point_of(const hl_sweep *s, size_t point, int idx[HL_SWEEP_MAX_VARY]);
+int hl_sweep_task_scene(const hl_sweep *s, const hl_sweep_task *t, const char *preset_text,
+                        const char *preset_path, int threads, vl_scene *scene, char *msg,
+                        size_t msg_len);
 
 /* ------------------------------------------------------------ aggregate */
 
@@ -101,5 +114,8 @@ typedef struct hl_manifest {
     char final_hash[24];
 } hl_manifest;
 int hl_manifest_parse(const char *text, hl_manifest *m, char *msg, size_t msg_len);
+/* 0 for the scalars that say how and where a task ran, not what it computed
+ * (left out of a summary), else 1 (manifest.c). */
+int hl_manifest_summarised(const char *name);
 
 #endif
