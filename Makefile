@@ -132,11 +132,11 @@ run: all
 	$(BUILD)/vlayer presets/default.ini
 
 # Replay across builds (docs/replay.md). vlayer-replay is the core without
-# preset.c (libinih) and fit.c (GSL) and a driver that builds its scenes in C,
+# preset.c (libinih), fit.c and plateau.c (GSL) and a driver that builds its scenes in C,
 # so it needs libc alone; --gc-sections drops the two readers' callers it
 # never calls (vl_record_open, vl_obs_get_depletion). No OpenMP: one thread.
 # vlayer-record, of the whole core, writes the recordings it replays.
-REPLAY_SRC   := $(filter-out core/preset.c core/fit.c,$(CORE_SRC)) tests/replay/replay.c
+REPLAY_SRC   := $(filter-out core/preset.c core/fit.c core/plateau.c,$(CORE_SRC)) tests/replay/replay.c
 REPLAY_LABEL ?= $(CC) $(OPT)
 REPLAY_FLAGS  = -std=gnu11 $(OPT) -ffp-contract=off -fno-fast-math -ffunction-sections \
                 -fdata-sections -Wall -Wextra -Wno-unused-parameter -Wno-unknown-pragmas -Icore \
