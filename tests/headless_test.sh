@@ -16,17 +16,7 @@ fi
 T=$(mktemp -d "${TMPDIR:-/tmp}/vlayer-headless-test.XXXXXX") || exit 2
 trap 'rm -rf "$T"' EXIT INT TERM
 
-checks=0
-failed=0
-failures=""
-ok() { checks=$((checks + 1)); }
-bad() {
-  checks=$((checks + 1))
-  failed=$((failed + 1))
-  failures="$failures
-  - $1"
-  echo "FAIL: $1"
-}
+. tests/checks.sh
 
 # A short run of the default scene: ~1,000 spheres, 3,000 steps.
 STEPS=3000

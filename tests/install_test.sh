@@ -15,14 +15,7 @@ SRC=$(pwd)
 T=$(mktemp -d "${TMPDIR:-/tmp}/vlayer-install-test.XXXXXX") || exit 2
 trap 'rm -rf "$T"' EXIT INT TERM
 
-checks=0
-failed=0
-ok() { checks=$((checks + 1)); }
-bad() {
-  checks=$((checks + 1))
-  failed=$((failed + 1))
-  echo "FAIL: $1"
-}
+. tests/checks.sh
 
 # the TUI needs a terminal: script(1) gives it one, TERM a known type
 tui() { TERM=xterm script -qec "$*" /dev/null </dev/null; }

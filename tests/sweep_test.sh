@@ -15,14 +15,7 @@ H="$BUILD/vlayer-headless"
 T=$(mktemp -d "${TMPDIR:-/tmp}/vlayer-sweep-test.XXXXXX") || exit 2
 trap 'rm -rf "$T"' EXIT INT TERM
 
-checks=0
-failed=0
-ok() { checks=$((checks + 1)); }
-bad() {
-  checks=$((checks + 1))
-  failed=$((failed + 1))
-  echo "FAIL: $1"
-}
+. tests/checks.sh
 
 # ------------------------------------------------------------ bad files
 # expect_bad NAME NEEDLE TEXT: --list of a file holding TEXT exits 2 and
