@@ -195,8 +195,7 @@ static int assign(vl_scene *s, const key_def *k, const char *value, char *why, s
     return 1;
 }
 
-/* Trims leading/trailing blanks in place; drops a " # comment" tail. */
-static char *trim(char *v)
+char *vl_preset_trim(char *v)
 {
     while (isspace((unsigned char)*v)) v++;
     for (char *c = v; *c; c++)
@@ -230,7 +229,7 @@ static int handler(void *user, const char *section, const char *name, const char
     if (c->err_line) return 0; /* only the first error is reported */
     char val[INI_MAX_LINE + 1];
     snprintf(val, sizeof val, "%s", value ? value : "");
-    char *v = trim(val);
+    char *v = vl_preset_trim(val);
     int known_section;
     const key_def *k = find_key(section, name, &known_section);
     c->err_line = c->line; /* cleared again on success */
@@ -364,7 +363,8 @@ vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg
     }
     *eq = '\0';
     *dot = '\0';
-    char *section = trim(buf), *name = trim(dot + 1), *value = trim(eq + 1);
+    char *section = vl_preset_trim(buf), *name = vl_preset_trim(dot + 1);
+    char *value = vl_preset_trim(eq + 1);
     int known_section;
     const key_def *k = find_key(section, name, &known_section);
     if (!known_section) {

@@ -235,6 +235,10 @@ vl_code vl_preset_apply(vl_scene *s, const char *text, const char *name,
                         char *msg, size_t msg_len);
 /* One override "section.key=value". */
 vl_code vl_preset_set(vl_scene *s, const char *assignment, char *msg, size_t msg_len);
+/* A value as the preset reader sees it: leading and trailing blanks removed
+ * and a " # comment" tail dropped, in place (returns a pointer into v). For
+ * files that follow the preset syntax, such as vlayer-headless's sweep files. */
+char *vl_preset_trim(char *v);
 /* Writes the scene as INI text that vl_preset_apply reads back to the same
  * scene. Returns the length it needed (like snprintf). */
 size_t vl_preset_write(const vl_scene *s, char *buf, size_t len);

@@ -36,19 +36,6 @@ void hl_sweep_say(char *msg, size_t len, const char *fmt, ...)
     va_end(ap);
 }
 
-/* Trims blanks in place and drops a " # comment" tail (as presets do). */
-static char *trim(char *v)
-{
-    while (isspace((unsigned char)*v)) v++;
-    for (char *c = v; *c; c++)
-        if (*c == '#' && (c == v || isspace((unsigned char)c[-1]))) {
-            *c = '\0';
-            break;
-        }
-    size_t n = strlen(v);
-    while (n && isspace((unsigned char)v[n - 1])) v[--n] = '\0';
-    return v;
-}
 
 /* ---------------------------------------------------------------- parse */
 
@@ -110,12 +97,14 @@ static int parse_seeds(parse_ctx *c, char *v)
     hl_sweep *s = c->s;
     s->n_seeds = 0;
     for (char *item = strtok(v, ","); item; item = strtok(NULL, ",")) {
-        char *t = trim(item);
+        char *t = vl_preset_trim(item);
         uint64_t lo, hi;
         char *dash = strchr(t, '-');
         if (dash) {
             *dash = '\0';
-            if (parse_u64(trim(t), &lo) || parse_u64(trim(dash + 1), &hi) || hi < lo) return -1;
+            if (parse_u64(vl_preset_trim(t), &lo) || parse_u64(vl_preset_trim(dash + 1), &hi) ||
+                hi < lo)
+                return -1;
         } else {
             if (parse_u64(t, &lo)) return -1;
             hi = lo;
@@ -148,7 +137,7 @@ static int handler(void *user, const char *section, const char *name, const char
     if (c->err) return 0;
     char buf[INI_MAX_LINE + 1];
     snprintf(buf, sizeof buf, "%s", value ? value : "");
-    char *v = trim(buf);
+    char *v = vl_preset_trim(buf);
     c->err = 1; /* cleared on success */
     const char *f = s->path;
     int l = c->line;
@@ -260,7 +249,7 @@ static int handler(void *user, const char *section, const char *name, const char
             snprintf(vk->key, sizeof vk->key, "%s", name);
             vk->line = l;
             for (char *item = strtok(v, ","); item; item = strtok(NULL, ",")) {
-                char *t = trim(item);
+                char *t = vl_preset_trim(item);
                 if (!*t) {
                     hl_sweep_say(c->msg, c->msg_len, "%s:%d: [vary] %s: an empty value in the list", f, l, name);
                     return 0;
