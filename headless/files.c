@@ -1,7 +1,8 @@
-/* files.c -- whole-file reads and write-then-rename files. */
+/* files.c -- whole-file reads, write-then-rename files and directories. */
 #include "headless.h"
 
 #include <errno.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -50,4 +51,17 @@ int hl_atomic_close(hl_atomic *a, int discard, char *msg, size_t msg_len)
         return -1;
     }
     return 0;
+}
+
+int hl_make_dirs(const char *dir)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s", dir);
+    for (char *s = p + 1; *s; s++) {
+        if (*s != '/') continue;
+        *s = '\0';
+        if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
+        *s = '/';
+    }
+    return mkdir(p, 0777) != 0 && errno != EEXIST ? -1 : 0;
 }

@@ -33,6 +33,9 @@ int hl_atomic_open(hl_atomic *a, const char *path, char *msg, size_t msg_len);
 /* Renames on success; on failure (or discard) removes the temporary. */
 int hl_atomic_close(hl_atomic *a, int discard, char *msg, size_t msg_len);
 
+/* mkdir -p: dir and every missing parent; 0, or -1 with errno. */
+int hl_make_dirs(const char *dir);
+
 /* ----------------------------------------------------------- checkpoint */
 
 /* checkpoint.bin: a fixed header, the scene as INI text, the thermo rows

@@ -138,20 +138,6 @@ static int check_out_dir(hl_run *r)
     return 0;
 }
 
-static int make_dirs(const char *dir)
-{
-    char p[4096];
-    snprintf(p, sizeof p, "%s", dir);
-    for (char *s = p + 1; *s; s++) {
-        if (*s != '/') continue;
-        *s = '\0';
-        if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-        *s = '/';
-    }
-    if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-    return 0;
-}
-
 static int write_checkpoint(hl_run *r, char *msg, size_t msg_len)
 {
     char path[4200];
@@ -331,7 +317,7 @@ int hl_run_main(hl_run *r)
     rc = check_out_dir(r);
     if (rc) return rc;
     /* everything is valid: from here on, files may appear */
-    if (make_dirs(r->out_dir) != 0)
+    if (hl_make_dirs(r->out_dir) != 0)
         return hl_fail(HL_EXIT_INPUT, "--out %s: cannot create: %s", r->out_dir, strerror(errno));
 
     struct sigaction sa;

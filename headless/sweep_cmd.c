@@ -209,19 +209,6 @@ static void sh_quote(FILE *f, const char *v)
     fputc('\'', f);
 }
 
-static int make_dirs(const char *dir)
-{
-    char p[HL_SWEEP_PATH];
-    snprintf(p, sizeof p, "%s", dir);
-    for (char *q = p + 1; *q; q++) {
-        if (*q != '/') continue;
-        *q = '\0';
-        if (mkdir(p, 0777) != 0 && errno != EEXIST) return -1;
-        *q = '/';
-    }
-    return mkdir(p, 0777) != 0 && errno != EEXIST ? -1 : 0;
-}
-
 static int cmd_slurm(const sweep_ctx *c)
 {
     const hl_sweep *s = &c->s;
@@ -238,7 +225,7 @@ static int cmd_slurm(const sweep_ctx *c)
     /* Slurm writes the logs but does not create their directory */
     char logs[HL_SWEEP_PATH + 16];
     snprintf(logs, sizeof logs, "%s/slurm", s->out);
-    if (make_dirs(logs) != 0) return hl_fail(HL_EXIT_INPUT, "cannot create %s: %s", logs, strerror(errno));
+    if (hl_make_dirs(logs) != 0) return hl_fail(HL_EXIT_INPUT, "cannot create %s: %s", logs, strerror(errno));
     double every = a->checkpoint_every_s > 0.0 ? a->checkpoint_every_s : SLURM_CHECKPOINT_S;
     printf("#!/bin/sh\n");
     printf("# Slurm array of the sweep %s: %zu tasks (%zu points x %d seeds).\n", s->path,
@@ -377,7 +364,7 @@ static int cmd_aggregate(const sweep_ctx *c)
         for (size_t p = 0; p < np; p++) keep[col] |= cnt[p * HL_MANIFEST_MAX_SCALARS + (size_t)col] > 0;
     }
     char path[HL_SWEEP_PATH + 32];
-    if (make_dirs(s->out) != 0) {
+    if (hl_make_dirs(s->out) != 0) {
         rc = hl_fail(HL_EXIT_INPUT, "cannot create %s: %s", s->out, strerror(errno));
         goto done;
     }
