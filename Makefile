@@ -251,11 +251,12 @@ figures: all
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include \
-	  $(DESTDIR)$(PREFIX)/share/vlayer/presets
+	  $(DESTDIR)$(PREFIX)/share/vlayer/presets $(DESTDIR)$(PREFIX)/share/vlayer/presets/sweeps
 	$(if $(FRONTS),install -m 755 $(FRONTS) $(DESTDIR)$(PREFIX)/bin)
 	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib
 	install -m 644 core/vlayer.h $(DESTDIR)$(PREFIX)/include
 	install -m 644 presets/*.ini $(DESTDIR)$(PREFIX)/share/vlayer/presets
+	install -m 644 presets/sweeps/*.ini $(DESTDIR)$(PREFIX)/share/vlayer/presets/sweeps
 
 clean:
 	rm -rf $(BUILD)
