@@ -239,7 +239,7 @@ ALWAYS_INLINE void body_plates(vl_world *w, size_t b, size_t e, const int FRIC, 
             xi[0] = xi[1] = xi[2] = 0.0;
             a->plate_touch[i] &= (uint8_t)~2u;
         }
-        if (ndrag > 0 && a->species[i] == 0 && (int64_t)(a->id[i] - w->drag_id_base) < ndrag) {
+        if (vl__is_tagged(w, i, ndrag)) {
             a->fx[i] += drag;
             __atomic_store_n(&a->contact_mark[i], VL_MARK_FORCES, __ATOMIC_RELAXED);
         }

@@ -188,6 +188,13 @@ struct vl_world {
     vl_arrays a;
 };
 
+/* Sphere i is one of the ndrag tagged spheres that the drag pulls (species 0,
+ * the first ids of it). */
+static inline bool vl__is_tagged(const vl_world *w, size_t i, int64_t ndrag)
+{
+    return ndrag > 0 && w->a.species[i] == 0 && (int64_t)(w->a.id[i] - w->drag_id_base) < ndrag;
+}
+
 /* layout.c: lays the pointers out from w->scene; returns the bytes used. With w NULL
  * only counts. */
 size_t vl__layout(vl_world *w, const vl_scene *s, unsigned char *base);

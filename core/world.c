@@ -232,8 +232,7 @@ vl_code vl_world_set_particle(vl_world *w, uint32_t id, const double p[3], const
         a->contact_mark[i] |= VL_MARK_FORCES;
         vl__forces_reset(w, i, i + 1);
         const double drag = w->param[VL_PARAM_DRAG_FORCE];
-        if (drag != 0.0 && a->species[i] == 0 &&
-            (int64_t)(a->id[i] - w->drag_id_base) < w->scene.measure.drag_count) {
+        if (drag != 0.0 && vl__is_tagged(w, i, w->scene.measure.drag_count)) {
             a->fx[i] += drag;
             a->contact_mark[i] = VL_MARK_FORCES;
         }
