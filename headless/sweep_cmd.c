@@ -284,6 +284,17 @@ static void json_number(FILE *f, double x)
     else fputs("null", f);
 }
 
+/* The kept columns of one point's row as JSON members "name": value, ... */
+static void json_columns(FILE *f, char cols[][64], const int *keep, int n_cols, const double *row)
+{
+    for (int col = 0, first = 1; col < n_cols; col++) {
+        if (!keep[col]) continue;
+        fprintf(f, "%s\"%s\": ", first ? "" : ", ", cols[col]);
+        first = 0;
+        json_number(f, row[col]);
+    }
+}
+
 static int cmd_aggregate(const sweep_ctx *c)
 {
     const hl_sweep *s = &c->s;
@@ -445,19 +456,9 @@ static int cmd_aggregate(const sweep_ctx *c)
             first = 0;
         }
         fputs("},\n     \"mean\": {", f.f);
-        for (int col = 0, first = 1; col < n_cols; col++) {
-            if (!keep[col]) continue;
-            fprintf(f.f, "%s\"%s\": ", first ? "" : ", ", cols[col]);
-            first = 0;
-            json_number(f.f, mean[p * HL_MANIFEST_MAX_SCALARS + (size_t)col]);
-        }
+        json_columns(f.f, cols, keep, n_cols, mean + p * HL_MANIFEST_MAX_SCALARS);
         fputs("},\n     \"stderr\": {", f.f);
-        for (int col = 0, first = 1; col < n_cols; col++) {
-            if (!keep[col]) continue;
-            fprintf(f.f, "%s\"%s\": ", first ? "" : ", ", cols[col]);
-            first = 0;
-            json_number(f.f, se[p * HL_MANIFEST_MAX_SCALARS + (size_t)col]);
-        }
+        json_columns(f.f, cols, keep, n_cols, se + p * HL_MANIFEST_MAX_SCALARS);
         fputs("},\n     \"n\": {", f.f);
         for (int col = 0, first = 1; col < n_cols; col++) {
             if (!keep[col]) continue;
