@@ -297,6 +297,12 @@ void vl__block_push(const vl_blocks *b, uint64_t n, double *x, const vl_block_co
 /* The estimate from per-level sums of squared deviations m2[j stride]. */
 void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
                         vl_block_est *e);
+/* The same with the plateau held at or above level min_level (that of a slower
+ * quantity this one depends on), or flagged a lower bound when min_level is
+ * VL_BLOCK_FLOOR_NONE (the slower quantity has no plateau yet). */
+#define VL_BLOCK_FLOOR_NONE (-1)
+void vl__block_estimate_floor(const double *m2, size_t stride, int levels, uint64_t n, int min_level,
+                              vl_block_est *e);
 /* fit.c: num / den with independent errors; the slope of an unweighted line
  * y = c0 + c1 x through n points, with its standard error from the scatter. */
 vl_obs_value vl__fit_ratio(vl_obs_value num, vl_obs_value den);

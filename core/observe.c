@@ -162,6 +162,7 @@ void vl__obs_sample(vl_world *w)
         row[VL_COL_SEG_FRACTION] = f;
         row[VL_COL_SEG_NEIGHBOURS] = nb;
     }
+    if (L.cfg_own) cur[L.q_cfg] += vl__seg_neighbours(w, &L, &grid, cells);
     if (L.lags) vl__msd_sample(w, &L);
     if (m->energy) vl__energy_sample(w, row);
 

@@ -43,6 +43,12 @@ typedef struct obs_layout {
     int pair_b[VL_MAX_SPECIES * (VL_MAX_SPECIES + 1) / 2];
     /* quantity indices into the blocked vector, -1 when off */
     long q_gr, q_T, q_kurt, q_P, q_seg;
+    /* the large spheres' configuration: their mean number of large
+     * neighbours n_LL (segregation's own entry when measured), the slow
+     * variable every other average's plateau waits for; -1 with fewer than
+     * two large spheres */
+    long q_cfg;
+    bool cfg_own;                 /* q_cfg is an entry of its own (segregation off) */
     size_t nq;
     /* the depletion fit's window: LL bins [win_k0, win_k0 + win_n); with
      * cov_m = win_n + 2 (the bins, P, P_small) their cross sums per level are
@@ -77,6 +83,11 @@ static inline bool layout_of(const vl_world *w, obs_layout *L)
 }
 /* Mean, standard error, correlation time and flag of blocked quantity q. */
 vl_obs_value vl__obs_blocked(const vl_world *w, const obs_layout *L, long q);
+/* The level no average's plateau may lie below: the configuration's plateau
+ * level, VL_BLOCK_FLOOR_NONE while it has none, 0 without large spheres. */
+int vl__obs_floor(const vl_world *w, const obs_layout *L);
+/* vl__obs_blocked with that level given (loops over many quantities). */
+vl_obs_value vl__obs_blocked_floor(const vl_world *w, const obs_layout *L, long q, int min_level);
 /* The blocked vector's accumulators, and the window's cross sums (idx[cov_m]
  * filled; returns NULL when they are not kept). */
 vl_blocks vl__obs_blocks(const vl_world *w, const obs_layout *L);
@@ -96,6 +107,9 @@ void vl__gr_sample(vl_world *w, const obs_layout *L, const obs_grid *g, const ui
                    double *cur);
 void vl__seg_sample(vl_world *w, const obs_layout *L, const obs_grid *g, const uint32_t *cells[],
                     double *fraction, double *neighbours);
+/* n_LL alone: large neighbours per large sphere, closer than 2 r_L + 2 r_s */
+double vl__seg_neighbours(vl_world *w, const obs_layout *L, const obs_grid *g,
+                          const uint32_t *cells[]);
 
 /* observe_store.c: the MSD's lags (multiple-tau): how many up to max_lag
  * samples and on how many levels; lag idx (0-based, ascending): its level

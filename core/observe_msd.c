@@ -170,7 +170,8 @@ vl_code vl_obs_get_diffusion(const vl_world *w, vl_obs_diffusion *out)
     const obs_head *H = head(w);
     if (L.drift && H->msd_samples >= 2) {
         vl_block_est e;
-        vl__block_estimate(PTR(w, L.o_dm2, double), 1, VL_BLOCK_LEVELS, H->msd_samples - 1, &e);
+        vl__block_estimate_floor(PTR(w, L.o_dm2, double), 1, VL_BLOCK_LEVELS, H->msd_samples - 1,
+                                 vl__obs_floor(w, &L), &e);
         const vl_obs_value v = vl__obs_value(w, PTR(w, L.o_dmean, double)[0], &e);
         out->v_term_m_s = v;
         out->k_drag_kg_s = v;

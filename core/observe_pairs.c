@@ -93,7 +93,7 @@ static double pair_cutoff(const vl_world *w, const obs_layout *L)
     const vl_measure *m = &w->scene.measure;
     double rc = 0.0;
     if (L->q_gr >= 0) rc = m->gr_bin_m * (double)L->gr_bins;
-    if (L->q_seg >= 0 && seg_cutoff(w) > rc) rc = seg_cutoff(w);
+    if ((L->q_seg >= 0 || L->cfg_own) && seg_cutoff(w) > rc) rc = seg_cutoff(w);
     return rc;
 }
 
@@ -264,6 +264,22 @@ void vl__seg_sample(vl_world *w, const obs_layout *L, const obs_grid *g, const u
     memset(parent, 0, 2 * nl * sizeof(uint32_t));
 }
 
+static void seg_count(void *ctx, size_t i, size_t j, double r2)
+{
+    (void)i, (void)j, (void)r2;
+    ++*(uint64_t *)ctx;
+}
+
+double vl__seg_neighbours(vl_world *w, const obs_layout *L, const obs_grid *g,
+                          const uint32_t *cells[])
+{
+    const obs_points large = points_of(w, L, cells, LARGE);
+    const double rc = seg_cutoff(w);
+    uint64_t links = 0;
+    visit_pairs(&large, &large, true, g, w->lx, w->ly, rc * rc, seg_count, &links);
+    return large.n ? 2.0 * (double)links / (double)large.n : NAN;
+}
+
 /* ------------------------------------------------------------------ pulls */
 
 size_t vl_obs_gr_bins(const vl_world *w)
@@ -289,9 +305,11 @@ vl_code vl_obs_get_gr(const vl_world *w, int a, int b, double *r, double *G, dou
     const double bin = w->scene.measure.gr_bin_m;
     size_t na = (size_t)vl_scene_count(&w->scene, a < b ? a : b);
     size_t nb = (size_t)vl_scene_count(&w->scene, a < b ? b : a);
+    const int floor_level = vl__obs_floor(w, &L);
     for (size_t k = 0; k < L.gr_bins; k++) {
         double norm = vl__gr_norm(na, nb, a == b, w->lx, w->ly, bin, k);
-        vl_obs_value v = vl__obs_blocked(w, &L, L.q_gr + (long)((size_t)p * L.gr_bins + k));
+        vl_obs_value v =
+            vl__obs_blocked_floor(w, &L, L.q_gr + (long)((size_t)p * L.gr_bins + k), floor_level);
         if (r) r[k] = bin * ((double)k + 0.5);
         if (G) G[k] = norm > 0.0 ? v.mean / norm : NAN;
         if (G_err) G_err[k] = norm > 0.0 ? v.err / norm : NAN;
@@ -333,7 +351,7 @@ static vl_obs_value linear_error(const vl_world *w, const obs_layout *L, const d
         m2[j] = sum;
     }
     vl_block_est est;
-    vl__block_estimate(m2, 1, VL_BLOCK_LEVELS, head(w)->samples, &est);
+    vl__block_estimate_floor(m2, 1, VL_BLOCK_LEVELS, head(w)->samples, vl__obs_floor(w, L), &est);
     return vl__obs_value(w, mean, &est);
 }
 
@@ -349,10 +367,11 @@ vl_code vl_obs_get_depletion(const vl_world *w, vl_obs_fit *out)
     size_t na = (size_t)vl_scene_count(&w->scene, LARGE);
     /* only the window's bins: copy them out of the blocked vector */
     const size_t m = L.win_n;
+    const int floor_level = vl__obs_floor(w, &L);
     for (size_t a = 0; a < m; a++) {
         const size_t k = L.win_k0 + a;
         double norm = vl__gr_norm(na, na, true, w->lx, w->ly, bin, k);
-        vl_obs_value v = vl__obs_blocked(w, &L, L.q_gr + (long)k); /* pair 0 is LL */
+        vl_obs_value v = vl__obs_blocked_floor(w, &L, L.q_gr + (long)k, floor_level); /* LL */
         r[a] = bin * ((double)k + 0.5);
         h[a] = v.mean; /* pairs per sample */
         G[a] = v.mean / norm;

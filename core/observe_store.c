@@ -60,7 +60,7 @@ static bool any_on(const vl_measure *m)
 void vl__obs_layout(const vl_scene *s, obs_layout *L)
 {
     memset(L, 0, sizeof *L);
-    L->q_gr = L->q_T = L->q_kurt = L->q_P = L->q_seg = -1;
+    L->q_gr = L->q_T = L->q_kurt = L->q_P = L->q_seg = L->q_cfg = -1;
     const vl_measure *m = &s->measure;
     if (!any_on(m)) return;
     L->ns = s->n_species;
@@ -90,6 +90,10 @@ void vl__obs_layout(const vl_scene *s, obs_layout *L)
     }
     if (m->pressure) { L->q_P = (long)q; q += 2; }
     if (m->segregation) { L->q_seg = (long)q; q += 2; }
+    if (L->nl >= 2 && q > 0) {
+        if (L->q_seg >= 0) L->q_cfg = L->q_seg + 1;
+        else { L->q_cfg = (long)q; q += 1; L->cfg_own = true; }
+    }
     L->nq = q;
     if (m->depletion_fit && L->q_gr >= 0 && L->q_P >= 0 && s->n_species > 1) {
         /* the bins vl_obs_get_depletion hands the fit: centres in [2 r_L, 2 r_L + 2 r_s) */
@@ -103,7 +107,7 @@ void vl__obs_layout(const vl_scene *s, obs_layout *L)
         if (L->win_n + 2 <= VL_BLOCK_COV_MAX) L->cov_m = L->win_n + 2;
     }
     L->drift = m->drag_count > 0;
-    L->gather = m->gr != VL_GR_NONE || m->segregation;
+    L->gather = m->gr != VL_GR_NONE || m->segregation || L->cfg_own;
     if (m->msd || m->drag_count > 0) vl__msd_lags(m->msd_points, &L->lags, &L->levels);
     L->series = (size_t)m->series_points;
     size_t off = up(sizeof(obs_head));
@@ -167,12 +171,29 @@ vl_obs_value vl__obs_value(const vl_world *w, double mean, const vl_block_est *e
     return v;
 }
 
-vl_obs_value vl__obs_blocked(const vl_world *w, const obs_layout *L, long q)
+int vl__obs_floor(const vl_world *w, const obs_layout *L)
+{
+    const obs_head *H = head(w);
+    if (L->q_cfg < 0 || H->samples < 2) return 0;
+    vl_block_est e;
+    vl__block_estimate(PTR(w, L->o_bm2, double) + L->q_cfg, L->nq, VL_BLOCK_LEVELS, H->samples,
+                       &e);
+    return e.lower_bound ? VL_BLOCK_FLOOR_NONE : e.level;
+}
+
+vl_obs_value vl__obs_blocked_floor(const vl_world *w, const obs_layout *L, long q, int min_level)
 {
     const obs_head *H = head(w);
     vl_obs_value v = { NAN, NAN, NAN, NAN, 1 };
     if (q < 0 || H->samples == 0) return v;
     vl_block_est e;
-    vl__block_estimate(PTR(w, L->o_bm2, double) + q, L->nq, VL_BLOCK_LEVELS, H->samples, &e);
+    /* the configuration itself has no floor but its own plateau */
+    vl__block_estimate_floor(PTR(w, L->o_bm2, double) + q, L->nq, VL_BLOCK_LEVELS, H->samples,
+                             q == L->q_cfg ? 0 : min_level, &e);
     return vl__obs_value(w, PTR(w, L->o_bmean, double)[q], &e);
+}
+
+vl_obs_value vl__obs_blocked(const vl_world *w, const obs_layout *L, long q)
+{
+    return vl__obs_blocked_floor(w, L, q, vl__obs_floor(w, L));
 }

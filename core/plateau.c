@@ -17,6 +17,12 @@ static double level_var(double m2, uint64_t c)
 void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
                         vl_block_est *e)
 {
+    vl__block_estimate_floor(m2, stride, levels, n, 0, e);
+}
+
+void vl__block_estimate_floor(const double *m2, size_t stride, int levels, uint64_t n, int min_level,
+                              vl_block_est *e)
+{
     e->err = e->tau_samples = NAN;
     e->level = -1;
     e->blocks = 0;
@@ -47,6 +53,13 @@ void vl__block_estimate(const double *m2, size_t stride, int levels, uint64_t n,
         const double B = ldexp(1.0, j), g = v / v0;
         if (best < 0 && B * B * B > 2.0 * (double)n * g * g) best = j;
     }
+    /* a quantity that depends on a slower one (the large spheres'
+     * configuration) is not decorrelated before it: its plateau lies no
+     * lower than the slower one's level, and not at all while that one has
+     * none (docs/errors.md) */
+    if (min_level == VL_BLOCK_FLOOR_NONE) best = -1;
+    else if (best >= 0 && best < min_level)
+        best = (n >> min_level) >= VL_BLOCK_MIN_BLOCKS ? min_level : -1;
     /* a plateau stays: no longer block may show significantly more spread
      * (a slow component the rule's level is too short to see, a drift).
      * Under a plateau (c - 1) err_k^2 / err_j^2 is about chi^2 with c - 1

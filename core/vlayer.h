@@ -48,7 +48,7 @@ extern "C" {
 #define VL_VERSION "0.1.0"
 /* Bumped whenever the world memory layout, the snapshot format or what the
  * state hash covers changes (recordings carry hashes). */
-#define VL_LAYOUT_VERSION 10u
+#define VL_LAYOUT_VERSION 11u
 
 /* The compiler flags that decide the core's arithmetic, as the core was
  * built (same binary, scene and seed give the same bits; other flags may not). */
@@ -373,7 +373,10 @@ void vl_world_energy(const vl_world *w, double *kinetic_J, double *potential_J);
  * plateau by a stated rule (docs/errors.md). With the error come the
  * integrated autocorrelation time tau (err^2 = 2 tau s^2 / n for n samples
  * of spread s) and a flag: a run too short for a plateau gives an error and
- * a tau that are lower bounds, and says so.
+ * a tau that are lower bounds, and says so. With two or more large spheres,
+ * no average's plateau lies below that of the large spheres' configuration
+ * (their mean number of large neighbours), and every average is flagged
+ * while the configuration has no plateau.
  *
  * Species 0 is "large" (L), species 1 "small" (s). */
 
@@ -556,7 +559,7 @@ size_t vl_obs_get_series(const vl_world *w, vl_obs_col col, double *out, size_t 
  *
  *     vlayer-recording 1               VL_RECORD_FORMAT
  *     version 0.1.0                    VL_VERSION
- *     layout 10                        VL_LAYOUT_VERSION
+ *     layout 11                        VL_LAYOUT_VERSION
  *     seed 42
  *     scene_hash 0123456789abcdef      vl_scene_hash of the scene below
  *     hash_every 1000                  K (0: hashes only where written)

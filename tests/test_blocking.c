@@ -160,6 +160,77 @@ static void test_slow_component_is_measured_or_flagged(void **state)
     assert_true(flagged >= SLOW_MIN_FLAGGED);
 }
 
+/* The series of test_slow_component_is_measured_or_flagged, x = fast +
+ * slow, together with a slow variable c that follows the slow part alone
+ * (the large spheres' configuration beside T_L): *e is x's own estimate,
+ * *ef x's estimate with its plateau held at c's level (the floor). */
+static void mixed_series(uint64_t rng[4], uint64_t n, vl_block_est *e, vl_block_est *ef)
+{
+    const double fast = 0.5, slow = 1.0 - 1.0 / SLOW_TAU;
+    ar_acc ax, ac;
+    memset(&ax, 0, sizeof ax);
+    memset(&ac, 0, sizeof ac);
+    vl_blocks bx = { 1, VL_BLOCK_LEVELS, ax.mean, ax.m2, ax.pend };
+    vl_blocks bc = { 1, VL_BLOCK_LEVELS, ac.mean, ac.m2, ac.pend };
+    double x = vl__rng_normal(rng), y = vl__rng_normal(rng);
+    const double kx = sqrt(1.0 - fast * fast), ky = sqrt(1.0 - slow * slow);
+    for (uint64_t t = 0; t < n; t++) {
+        double v = x + SLOW_AMPLITUDE * y, c = y;
+        vl__block_push(&bx, t, &v, NULL);
+        vl__block_push(&bc, t, &c, NULL);
+        x = fast * x + kx * vl__rng_normal(rng);
+        y = slow * y + ky * vl__rng_normal(rng);
+    }
+    vl_block_est ec;
+    vl__block_estimate(ac.m2, 1, VL_BLOCK_LEVELS, n, &ec);
+    vl__block_estimate(ax.m2, 1, VL_BLOCK_LEVELS, n, e);
+    vl__block_estimate_floor(ax.m2, 1, VL_BLOCK_LEVELS, n,
+                             ec.lower_bound ? VL_BLOCK_FLOOR_NONE : ec.level, ef);
+}
+
+/* The floor: a short run whose slow variable has no plateau flags x too,
+ * so none is silently small (11 of 50 are without it); a run long for the
+ * slow part (n / tau = 320) reads x at the slow variable's plateau and its
+ * error is as right as x's own (rms within 15 % of the exact one), with
+ * hardly any flagged. */
+static void test_floor_of_the_slow_variable(void **state)
+{
+    (void)state;
+    uint64_t rng[4];
+    vl__rng_seed(rng, AR_SEED + 6);
+    const double fast = 0.5, slow = 1.0 - 1.0 / SLOW_TAU;
+    int small = 0, small_own = 0;
+    const double exact = sqrt(exact_var_of_mean(fast, AR_SAMPLES) +
+                              SLOW_AMPLITUDE * SLOW_AMPLITUDE *
+                                  exact_var_of_mean(slow, AR_SAMPLES));
+    for (int s = 0; s < 50; s++) {
+        vl_block_est e, ef;
+        mixed_series(rng, AR_SAMPLES, &e, &ef);
+        small_own += !e.lower_bound && e.err < (1.0 - SLOW_TOLERANCE) * exact;
+        small += !ef.lower_bound && ef.err < (1.0 - SLOW_TOLERANCE) * exact;
+    }
+    const uint64_t n = (uint64_t)1 << 20;
+    const int series = 40;
+    const double exact_long = sqrt(exact_var_of_mean(fast, n) + SLOW_AMPLITUDE * SLOW_AMPLITUDE *
+                                                                    exact_var_of_mean(slow, n));
+    double e2 = 0.0, e2_own = 0.0;
+    int flagged = 0;
+    for (int s = 0; s < series; s++) {
+        vl_block_est e, ef;
+        mixed_series(rng, n, &e, &ef);
+        e2_own += e.err * e.err;
+        e2 += ef.err * ef.err;
+        flagged += ef.lower_bound;
+    }
+    const double rms = sqrt(e2 / series), rms_own = sqrt(e2_own / series);
+    printf("  floor: %d of 50 short series silently small (%d without); %d samples: rms err "
+           "%.4g with the floor, %.4g without, exact %.4g, %d of %d flagged\n",
+           small, small_own, (int)n, rms, rms_own, exact_long, flagged, series);
+    assert_int_equal(small, 0);
+    assert_true(fabs(rms / exact_long - 1.0) < ERR_TOLERANCE);
+    assert_true(flagged <= series / 10);
+}
+
 /* Uncorrelated samples: tau_int = 1/2 sample, and the error is the plain
  * standard error. */
 static void test_white_noise_tau_is_half_a_sample(void **state)
@@ -241,6 +312,7 @@ int main(void)
         cmocka_unit_test(test_ar1_single_long_series_error_within_15_percent),
         cmocka_unit_test(test_too_short_series_is_flagged_lower_bound),
         cmocka_unit_test(test_slow_component_is_measured_or_flagged),
+        cmocka_unit_test(test_floor_of_the_slow_variable),
         cmocka_unit_test(test_white_noise_tau_is_half_a_sample),
         cmocka_unit_test(test_covariance_gives_error_of_a_combination),
         cmocka_unit_test(test_constant_series_is_zero_flagged),
