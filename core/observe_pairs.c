@@ -429,3 +429,10 @@ vl_code vl_obs_get_segregation(const vl_world *w, vl_obs_segregation *out)
     return VL_OK;
 }
 
+vl_code vl_obs_get_configuration(const vl_world *w, vl_obs_value *n_LL)
+{
+    obs_layout L;
+    if (!layout_of(w, &L) || L.q_cfg < 0) return VL_ERR_INPUT;
+    *n_LL = vl__obs_blocked(w, &L, L.q_cfg);
+    return VL_OK;
+}

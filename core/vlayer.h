@@ -524,6 +524,13 @@ typedef struct vl_obs_segregation {
 } vl_obs_segregation;
 vl_code vl_obs_get_segregation(const vl_world *w, vl_obs_segregation *out);
 
+/* ---- The large spheres' configuration: their mean number of large
+ * neighbours n_LL (as above), averaged over samples. No other average's
+ * plateau lies below its own, and every average is flagged a lower bound
+ * while it has none (docs/errors.md). Kept whenever something is measured
+ * in a scene with two or more large spheres, else VL_ERR_INPUT. */
+vl_code vl_obs_get_configuration(const vl_world *w, vl_obs_value *n_LL);
+
 /* ---- Time series, one row per kept sample (at most series_points; when full
  * every other row is dropped and the spacing doubles). Columns of the
  * observables that are off hold NaN. Instantaneous values of one sample. */

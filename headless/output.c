@@ -194,7 +194,7 @@ static void json_scene(FILE *f, const char *text)
  * correlation time and lower-bound flag (NaN / null when not measured). */
 typedef struct measured {
     vl_obs_value T_s, T_L, Tz_s, Tz_L, P, P_small, P_over_T, T_dep, T_dep_total;
-    vl_obs_value D_L, v_term, k_drag, T_FD, seg_avg, kurt_s, kurt_L, G_LL_contact;
+    vl_obs_value D_L, v_term, k_drag, T_FD, seg_avg, kurt_s, kurt_L, G_LL_contact, n_LL;
     double G_LL_contact_r, chi2, P_over_T_fit_err, fit_points;
     double seg, seg_neighbours;
     double residual, dissipated, work_plates;
@@ -207,7 +207,7 @@ static void measure(const vl_world *w, measured *m)
     const vl_scene *s = vl_world_scene(w);
     m->T_s = m->T_L = m->Tz_s = m->Tz_L = m->P = m->P_small = m->P_over_T = none;
     m->T_dep = m->T_dep_total = m->D_L = m->v_term = m->k_drag = m->T_FD = none;
-    m->seg_avg = m->kurt_s = m->kurt_L = m->G_LL_contact = none;
+    m->seg_avg = m->kurt_s = m->kurt_L = m->G_LL_contact = m->n_LL = none;
     m->G_LL_contact_r = m->chi2 = m->P_over_T_fit_err = m->fit_points = nan;
     m->seg = m->seg_neighbours = nan;
     m->residual = m->dissipated = m->work_plates = nan;
@@ -250,6 +250,7 @@ static void measure(const vl_world *w, measured *m)
     if (vl_obs_get_segregation(w, &sg) == VL_OK) {
         m->seg = sg.fraction; m->seg_avg = sg.fraction_avg; m->seg_neighbours = sg.neighbours;
     }
+    vl_obs_get_configuration(w, &m->n_LL); /* stays none without two large spheres */
     vl_obs_energy en;
     if (vl_obs_get_energy(w, &en) == VL_OK) {
         m->residual = en.residual_J; m->dissipated = en.dissipated_J; m->work_plates = en.work_plates_J;
@@ -330,6 +331,7 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     json_num(f, "segregation", m.seg, 1);
     json_value(f, "segregation_avg", m.seg_avg);
     json_num(f, "segregation_neighbours", m.seg_neighbours, 1);
+    json_value(f, "configuration_n_LL", m.n_LL);
     json_num(f, "energy_residual", m.residual, 1);
     json_num(f, "energy_dissipated", m.dissipated, 1);
     json_num(f, "work_plates", m.work_plates, 1);
@@ -337,6 +339,8 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     fputs("  \"units\": {\"dt\": \"s\", \"time\": \"s\", \"wall_s\": \"s\", \"T\": \"J (k_B = 1)\", "
           "\"P\": \"Pa\", \"P_over_T\": \"1/m^3\", \"D_L\": \"m^2/s\", \"v_term\": \"m/s\", "
           "\"k_drag\": \"kg/s\", \"energy\": \"J\", \"segregation\": \"largest-cluster fraction\", "
+          "\"configuration_n_LL\": \"large neighbours per large sphere, the slow variable no "
+          "error's plateau lies below\", "
           "\"max_overlap\": \"largest overlap / smaller radius\", \"frame\": \"lab\", "
           "\"_err\": \"standard error of the mean, blocking at the plateau (docs/errors.md)\", "
           "\"_tau_s\": \"s, integrated autocorrelation time\", "
