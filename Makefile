@@ -13,6 +13,9 @@
 #                   builds (docs/replay.md)
 #   make sweep SWEEP=FILE JOBS=N   a sweep's tasks with GNU parallel, then its
 #                   summary (docs/sweeps.md)
+#   make reproduce  the paper claim by claim: every presets/sweeps/repro-*.ini,
+#                   docs/reproduction.md (about 2 hours on 2 cores; JOBS=2;
+#                   REPRO_QUICK=1: a few minutes, into build/reproduction-quick.md)
 #   make install    PREFIX=/usr/local DESTDIR=
 # Missing Debian packages are installed first (.ci/install-deps). V=1 for
 # full command lines. CFLAGS from the command line are appended to, not replaced.
@@ -65,7 +68,7 @@ BENCH_SRC := $(wildcard bench/*.c)
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 FRONTS    := $(if $(TUI_SRC),$(BUILD)/vlayer) $(if $(HL_SRC),$(BUILD)/vlayer-headless)
 
-.PHONY: all deps lib run test check sanitize validate bench bench-accuracy bench-impact stress figures fuzz sweep install clean replay-check
+.PHONY: all deps lib run test check sanitize validate bench bench-accuracy bench-impact stress figures fuzz sweep reproduce install clean replay-check
 
 all: deps
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS)
@@ -235,6 +238,12 @@ sweep: all
 	  $(BUILD)/vlayer-headless --sweep $(SWEEP) --task {} --checkpoint-every 300 --quiet \
 	  '>' $(SWEEP_LOG)/task-{}.log
 	$(Q)$(BUILD)/vlayer-headless --sweep $(SWEEP) --aggregate
+
+# The paper reproduced: every repro-*.ini sweep (JOBS at a time, resumable),
+# the analysis, the plots and docs/reproduction.md (bench/reproduce.sh).
+reproduce: all
+	$(Q)sh .ci/install-deps parallel gnuplot python3
+	$(Q)BUILD=$(BUILD) JOBS=$(JOBS) sh bench/reproduce.sh
 
 # libFuzzer (clang, ASan + UBSan) on the preset and recording readers and the
 # checkpoint reader, FUZZ_RUNS executions each: tests/fuzz/README.md.

@@ -1,0 +1,1095 @@
+#!/usr/bin/env python3
+"""bench/reproduce.py -- the analysis of `make reproduce` (bench/reproduce.sh).
+
+Reads the task directories of the repro-*.ini sweeps (their manifest.json,
+series.tsv, gr.tsv, vdist.tsv, msd.tsv, drag.tsv), averages over the seeds
+(mean and standard error of the seed scatter), derives what the paper claims
+(cluster plateau and time to half of it, the AO fit of the seed-mean G_LL, the
+peak width, v_term against F, T_FD, T_dep in two volume conventions, the
+second peak's height) and writes the tables (*.tsv), the gnuplot plots (*.png)
+and the report (reproduction.md). A part whose runs are missing is reported
+"not run", never filled in.
+
+  python3 bench/reproduce.py --plan
+      the parts: name, sweep file, quick duration [s], quick warmup [s]
+  python3 bench/reproduce.py --headless BIN --runs DIR --out DIR --doc FILE
+      [--quick] [--wall-s S] [--commit C] [--parts "fig2 ..."] [--no-plots]
+
+Standard library only (no numpy), so python3 alone runs it.
+"""
+import argparse
+import configparser
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+# ---------------------------------------------------------------- constants
+# A difference counts as resolved when it exceeds this many standard errors.
+Z_RESOLVED = 2.0
+# Fewer complete seeds than this at a point: the point is "not run".
+MIN_SEEDS = 2
+# The random start of a clustering run: the series' mean over its first second.
+START_WINDOW_S = 1.0
+# The plateau: the series' mean over the last third of the run.
+PLATEAU_FRACTION = 1.0 / 3.0
+# Centred running mean for the time to half the plateau [s].
+SMOOTH_WINDOW_S = 2.0
+# Time bins of the ensemble-mean series [s].
+SERIES_BIN_S = 0.5
+# Peak width or linear response within this relative distance of the model:
+# "holds in part" when not within Z_RESOLVED errors.
+PART_TOLERANCE = 0.2
+# |kurtosis - 3| below this: "approximately Gaussian" (the paper's words).
+GAUSS_KURTOSIS_TOL = 0.15
+# The second peak (Fig. 5): the peak window is r0 +- PEAK_HALF_RS r_s around
+# r0 = 2 r_L + 2 r_s, the baseline the mean of the flanks from
+# FLANK_IN_RS to FLANK_OUT_RS r_s on either side.
+PEAK_HALF_RS = 0.3
+FLANK_IN_RS = 0.6
+FLANK_OUT_RS = 1.2
+
+# The parts of the study: name, what it is, quick-mode length and warmup [s].
+# The full study's lengths and seeds are in the sweep files themselves.
+PARTS = [
+    ("fig2", "Fig. 2 ensemble", 3.0, 0.0),
+    ("fig3b", "Fig. 3b", 2.0, 0.5),
+    ("fig3c", "Fig. 3c and 4a", 2.0, 0.5),
+    ("fig3c-small-rs", "Fig. 3c, r_s - 60 %", 0.1, 0.03),
+    ("fig4b", "Fig. 4b", 2.0, 0.5),
+    ("fig4c", "Fig. 4c", 1.5, 0.5),
+    ("fig5", "Fig. 5", 1.5, 0.5),
+    ("ctrl-nosmall", "control: no small spheres", 3.0, 0.0),
+    ("ctrl-largeonly", "control: small replaced by large", 3.0, 0.0),
+    ("ctrl-frictionless", "control: frictionless", 3.0, 0.0),
+    ("sens-tc", "sensitivity: t_c", 2.0, 0.0),
+    ("sens-dt", "sensitivity: dt/t_c", 2.0, 0.0),
+    ("sens-gt", "sensitivity: gamma_t/gamma_n", 2.0, 0.0),
+    ("sens-history", "sensitivity: history friction", 2.0, 0.0),
+    ("sens-mu", "sensitivity: mu", 2.0, 0.0),
+    ("sens-muw", "sensitivity: mu_w", 2.0, 0.0),
+]
+QUICK_SEEDS = 2  # seeds per point in quick mode (the first of each sweep's list)
+
+NOT_RUN = "not run"
+
+
+# ------------------------------------------------------------------ helpers
+def mean_se(xs):
+    """Mean, standard error (sample sd / sqrt(n)) and n of the finite values."""
+    v = [x for x in xs if x is not None and isinstance(x, (int, float)) and math.isfinite(x)]
+    n = len(v)
+    if n == 0:
+        return (float("nan"), float("nan"), 0)
+    m = sum(v) / n
+    if n < 2:
+        return (m, float("nan"), n)
+    var = sum((x - m) ** 2 for x in v) / (n - 1)
+    return (m, math.sqrt(var / n), n)
+
+
+def jackknife(values_fn, n):
+    """Estimate and jackknife standard error of values_fn(excluded index or None)."""
+    full = values_fn(None)
+    if n < 2 or full is None or not math.isfinite(full):
+        return (full if full is not None else float("nan"), float("nan"))
+    loo = [values_fn(i) for i in range(n)]
+    loo = [x for x in loo if x is not None and math.isfinite(x)]
+    if len(loo) < 2:
+        return (full, float("nan"))
+    m = sum(loo) / len(loo)
+    k = len(loo)
+    return (full, math.sqrt((k - 1) / k * sum((x - m) ** 2 for x in loo)))
+
+
+def fin(x):
+    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def fmt(m, se=None, unit=""):
+    """'m ± se' with se to 2 significant digits and m to the same place."""
+    if not fin(m):
+        return "n/a"
+    u = (" " + unit) if unit else ""
+    if se is None or not fin(se) or se <= 0:
+        return ("%.4g" % m) + u
+    scale = max(abs(m), se)
+    e = int(math.floor(math.log10(scale))) if scale > 0 else 0
+    if e < -2 or e > 3:
+        f = 10.0 ** e
+        digits = max(0, e - int(math.floor(math.log10(se))) + 1)
+        return "(%.*f ± %.*f)e%+03d%s" % (digits, m / f, digits, se / f, e, u)
+    digits = max(0, 1 - int(math.floor(math.log10(se))))
+    return "%.*f ± %.*f%s" % (digits, m, digits, se, u)
+
+
+def fmt_ms(t):
+    return fmt(t[0], t[1])
+
+
+def chi2_sf(x, k):
+    """P(chi^2_k > x): the regularised upper incomplete gamma Q(k/2, x/2)."""
+    if not fin(x) or k <= 0:
+        return float("nan")
+    a, z = 0.5 * k, 0.5 * x
+    if z <= 0:
+        return 1.0
+    if z < a + 1:  # series for P, then Q = 1 - P
+        term = 1.0 / a
+        s = term
+        n = 1
+        while abs(term) > 1e-15 * abs(s) and n < 10000:
+            term *= z / (a + n)
+            s += term
+            n += 1
+        return max(0.0, 1.0 - s * math.exp(-z + a * math.log(z) - math.lgamma(a)))
+    # continued fraction for Q (Lentz)
+    tiny = 1e-300
+    b = z + 1 - a
+    c = 1 / tiny
+    d = 1 / b
+    h = d
+    for i in range(1, 10000):
+        an = -i * (i - a)
+        b += 2
+        d = an * d + b
+        d = tiny if abs(d) < tiny else d
+        c = b + an / c
+        c = tiny if abs(c) < tiny else c
+        d = 1 / d
+        delta = d * c
+        h *= delta
+        if abs(delta - 1) < 1e-15:
+            break
+    return math.exp(-z + a * math.log(z) - math.lgamma(a)) * h
+
+
+def read_table(path):
+    """Columns of a vlayer .tsv (names on the last '#' line) and its '#' lines."""
+    names, rows, meta = None, [], []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#"):
+                meta.append(line[1:].strip())
+                names = line[1:].split()
+                continue
+            if not line.strip():
+                continue
+            rows.append([float(x) for x in line.split()])
+    cols = {}
+    if names:
+        for i, n in enumerate(names):
+            cols[n] = [r[i] if i < len(r) else float("nan") for r in rows]
+    return cols, meta
+
+
+def overlap_volume(r, rl, rs):
+    """V_ov(r) of the AO potential [m^3] (positive; 0 beyond 2(r_L + r_s))."""
+    R = rl + rs
+    if r >= 2 * R:
+        return 0.0
+    return 4 * math.pi / 3 * R ** 3 * (1 - 3 * r / (4 * R) + r ** 3 / (16 * R ** 3))
+
+
+def sphere_in_slab(R, zc, z1, z2):
+    """Volume of the sphere (radius R, centre height zc) between z1 and z2."""
+    a = max(-R, z1 - zc)
+    b = min(R, z2 - zc)
+    if b <= a:
+        return 0.0
+    F = lambda z: R * R * z - z ** 3 / 3
+    return math.pi * (F(b) - F(a))
+
+
+def accessible_volume(scene, n_large):
+    """The volume the small spheres' centres can reach [m^3]: the slab
+    r_s < z < h - r_s less the large spheres' exclusion spheres (radius
+    r_L + r_s) within it, a large sphere's centre taken at mid-gap (its range
+    r_L..h - r_L changes this by < 1 % at the presets' sizes)."""
+    lx, ly, h = scene["box"]["lx"], scene["box"]["ly"], scene["box"]["gap"]
+    rl, rs = scene["large"]["radius"], scene["small"]["radius"]
+    slab = lx * ly * (h - 2 * rs)
+    excl = sphere_in_slab(rl + rs, h / 2, rs, h - rs)
+    return slab - n_large * excl
+
+
+# ------------------------------------------------------------------- tasks
+class Task:
+    def __init__(self, point, seed, directory):
+        self.point, self.seed, self.dir = point, seed, directory
+        self.m = None
+        self.status = "missing"
+
+
+def sweep_duration(path):
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"))
+    cp.optionxform = str
+    cp.read(path)
+    return float(cp.get("sweep", "duration").split()[0])
+
+
+def list_tasks(headless, sweep, out, duration, quick):
+    """Task list from `--sweep FILE --list`, each with its manifest when complete
+    (status ok and the run's full length)."""
+    cmd = [headless, "--sweep", sweep, "--list"] + (["--out", out] if out else [])
+    res = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if res.returncode != 0:
+        raise SystemExit("reproduce.py: %s: %s" % (" ".join(cmd), res.stderr.strip()))
+    tasks = []
+    seeds_seen = []
+    for line in res.stdout.splitlines():
+        f = line.split("\t")
+        if len(f) < 4:
+            continue
+        t = Task(f[1], int(f[2]), f[3])
+        if t.seed not in seeds_seen:
+            seeds_seen.append(t.seed)
+        tasks.append(t)
+    if quick:
+        keep = seeds_seen[:QUICK_SEEDS]
+        tasks = [t for t in tasks if t.seed in keep]
+    for t in tasks:
+        p = os.path.join(t.dir, "manifest.json")
+        if not os.path.exists(p):
+            continue
+        try:
+            m = json.load(open(p))
+        except (OSError, ValueError):
+            t.status = "failed"
+            continue
+        if m.get("status") != "ok":
+            t.status = "failed"
+        elif m.get("time", 0) < duration - 1.5 * m.get("dt", 0):
+            t.status = "partial"
+        else:
+            t.status, t.m = "done", m
+    return tasks
+
+
+def points_of(tasks):
+    """{point: [done tasks]} in file order."""
+    out = {}
+    for t in tasks:
+        out.setdefault(t.point, [])
+        if t.status == "done":
+            out[t.point].append(t)
+    return out
+
+
+def point_value(point):
+    """The numeric value of a one-key point 'key=value' (units mN, us stripped)."""
+    if point == "-":
+        return None
+    v = point.split("=", 1)[1]
+    mnum = re.match(r"^([-+0-9.eE]+)\s*(mN|us|)$", v.strip())
+    if not mnum:
+        return v
+    x = float(mnum.group(1))
+    return x * {"mN": 1e-3, "us": 1e-6, "": 1.0}[mnum.group(2)]
+
+
+def scalar(tasks, key):
+    return mean_se([t.m.get(key) for t in tasks])
+
+
+# ---------------------------------------------------------------- clustering
+def cluster_stats(t, y):
+    """Start, plateau, drift over the plateau window and time to half the rise
+    of one clustering series y(t)."""
+    if len(t) < 4:
+        return None
+    t0, t1 = t[0], t[-1]
+    start = [v for s, v in zip(t, y) if s < t0 + START_WINDOW_S]
+    plat_from = t1 - PLATEAU_FRACTION * (t1 - t0)
+    plat = [(s, v) for s, v in zip(t, y) if s >= plat_from]
+    if not start or len(plat) < 2:
+        return None
+    y0 = sum(start) / len(start)
+    yp = sum(v for _, v in plat) / len(plat)
+    # least-squares slope over the plateau window, times its length
+    ms = sum(s for s, _ in plat) / len(plat)
+    sxx = sum((s - ms) ** 2 for s, _ in plat)
+    slope = sum((s - ms) * (v - yp) for s, v in plat) / sxx if sxx > 0 else float("nan")
+    drift = slope * (t1 - plat_from)
+    thalf = None
+    if yp > y0:
+        target = y0 + 0.5 * (yp - y0)
+        lo = hi = 0
+        acc = 0.0
+        n = len(t)
+        for i in range(n):  # centred running mean, two pointers
+            while hi < n and t[hi] <= t[i] + SMOOTH_WINDOW_S / 2:
+                acc += y[hi]
+                hi += 1
+            while t[lo] < t[i] - SMOOTH_WINDOW_S / 2:
+                acc -= y[lo]
+                lo += 1
+            if acc / (hi - lo) >= target:
+                thalf = t[i] - t0
+                break
+    return {"start": y0, "plateau": yp, "drift": drift, "t_half": thalf}
+
+
+def cluster_part(tasks):
+    """Per-seed cluster statistics of f and n_LL, their means, and the
+    ensemble series on SERIES_BIN_S bins."""
+    per = []
+    bins = {}
+    for t in tasks:
+        p = os.path.join(t.dir, "series.tsv")
+        if not os.path.exists(p):
+            continue
+        c, _ = read_table(p)
+        ts, f, n = c.get("t_s", []), c.get("seg_fraction", []), c.get("seg_neighbours", [])
+        sf, sn = cluster_stats(ts, f), cluster_stats(ts, n)
+        if sf and sn:
+            per.append((t.seed, sf, sn))
+        seedbins = {}
+        for s, a, b in zip(ts, f, n):
+            k = int(s / SERIES_BIN_S)
+            seedbins.setdefault(k, []).append((a, b))
+        for k, v in seedbins.items():
+            bins.setdefault(k, []).append((sum(a for a, _ in v) / len(v), sum(b for _, b in v) / len(v)))
+    series = []
+    for k in sorted(bins):
+        fm = mean_se([a for a, _ in bins[k]])
+        nm = mean_se([b for _, b in bins[k]])
+        series.append(((k + 0.5) * SERIES_BIN_S, fm, nm))
+    res = {"n": len(per), "per_seed": per, "series": series}
+    for name, idx in (("f", 1), ("n", 2)):
+        for q in ("start", "plateau", "drift"):
+            res[name + "_" + q] = mean_se([p[idx][q] for p in per])
+        th = [p[idx]["t_half"] for p in per]
+        res[name + "_t_half"] = mean_se(th)
+        res[name + "_t_half_missing"] = sum(1 for x in th if x is None)
+        # the rise, start to plateau, per seed
+        res[name + "_rise"] = mean_se([p[idx]["plateau"] - p[idx]["start"] for p in per])
+    return res
+
+
+def write_cluster_tables(outdir, name, cl):
+    with open(os.path.join(outdir, name + "-series.tsv"), "w") as f:
+        f.write("# %s: largest-cluster fraction f and mean L-L neighbours n_LL from the random start,\n"
+                "# mean and standard error over %d seeds in %.2g s bins\n" % (name, cl["n"], SERIES_BIN_S))
+        f.write("# t_s f f_se n_LL n_LL_se n_seeds\n")
+        for t, fm, nm in cl["series"]:
+            f.write("%.4g %.6g %.6g %.6g %.6g %d\n" % (t, fm[0], fm[1], nm[0], nm[1], fm[2]))
+    with open(os.path.join(outdir, name + "-seeds.tsv"), "w") as f:
+        f.write("# %s per seed: start (first %.3g s), plateau (last %.3g of the run), drift over the\n"
+                "# plateau window, time from the start to half the rise (centred %.3g s running mean)\n"
+                % (name, START_WINDOW_S, PLATEAU_FRACTION, SMOOTH_WINDOW_S))
+        f.write("# seed f_start f_plateau f_drift f_t_half_s n_start n_plateau n_drift n_t_half_s\n")
+        for seed, sf, sn in cl["per_seed"]:
+            g = lambda x: "nan" if x is None else "%.6g" % x
+            f.write("%d %s %s %s %s %s %s %s %s\n" % (seed, g(sf["start"]), g(sf["plateau"]), g(sf["drift"]),
+                    g(sf["t_half"]), g(sn["start"]), g(sn["plateau"]), g(sn["drift"]), g(sn["t_half"])))
+
+
+# ---------------------------------------------------------------------- G(r)
+def gr_of(task):
+    p = os.path.join(task.dir, "gr.tsv")
+    if not os.path.exists(p):
+        return None
+    c, meta = read_table(p)
+    info = {}
+    for line in meta:
+        for k in ("r_L", "r_s"):
+            mm = re.search(r"\b%s ([0-9.eE+-]+) m" % k, line)
+            if mm:
+                info[k] = float(mm.group(1))
+    return c, info
+
+
+def fit_ao(r, g, se, rl, rs):
+    """ln G = a V_ov over 2 r_L < r < 2 r_L + 2 r_s, weighted by the seed
+    errors: (a, err, chi2, dof)."""
+    sxx = sxy = 0.0
+    pts = []
+    for ri, gi, ei in zip(r, g, se):
+        if 2 * rl < ri < 2 * rl + 2 * rs and gi > 0 and fin(ei) and ei > 0:
+            x = overlap_volume(ri, rl, rs)
+            y = math.log(gi)
+            w = (gi / ei) ** 2
+            pts.append((x, y, w))
+            sxx += w * x * x
+            sxy += w * x * y
+    if len(pts) < 2 or sxx <= 0:
+        return None
+    a = sxy / sxx
+    chi2 = sum(w * (y - a * x) ** 2 for x, y, w in pts)
+    return (a, 1 / math.sqrt(sxx), chi2, len(pts) - 1)
+
+
+def half_width(r, g, rl):
+    """Distance beyond contact 2 r_L at which G first falls to half its excess
+    at contact (linear between bins)."""
+    idx = [i for i, ri in enumerate(r) if ri > 2 * rl]
+    if not idx:
+        return None
+    i0 = idx[0]
+    gc = g[i0]
+    if not fin(gc) or gc <= 1:
+        return None
+    target = 1 + 0.5 * (gc - 1)
+    for i in idx[1:]:
+        if g[i] <= target:
+            g1, g2 = g[i - 1], g[i]
+            frac = (g1 - target) / (g1 - g2) if g1 != g2 else 0
+            return r[i - 1] + frac * (r[i] - r[i - 1]) - 2 * rl
+    return None
+
+
+def ao_curve(r, a, rl, rs):
+    return [math.exp(a * overlap_volume(ri, rl, rs)) if ri > 2 * rl else float("nan") for ri in r]
+
+
+def gr_part(tasks):
+    """Seed-mean G_LL with its errors, the AO fit on it, the peak width against
+    the fit's (jackknife over seeds), and the manifests' P/T, T_dep."""
+    grs = []
+    for t in tasks:
+        g = gr_of(t)
+        if g and "G_LL" in g[0]:
+            grs.append((t, g[0], g[1]))
+    if len(grs) < MIN_SEEDS:
+        return None
+    r = grs[0][1]["r_m"]
+    rl, rs = grs[0][2]["r_L"], grs[0][2]["r_s"]
+    nb = len(r)
+    G = [mean_se([g[1]["G_LL"][i] for g in grs]) for i in range(nb)]
+    gm = [x[0] for x in G]
+    ge = [x[1] for x in G]
+    fit = fit_ao(r, gm, ge, rl, rs)
+
+    def width_ratio(excl):
+        sub = [g for i, g in enumerate(grs) if i != excl]
+        m = [mean_se([g[1]["G_LL"][i] for g in sub]) for i in range(nb)]
+        f = fit_ao(r, [x[0] for x in m], [x[1] for x in m], rl, rs)
+        if not f:
+            return None
+        ws = half_width(r, [x[0] for x in m], rl)
+        wa = half_width(r, ao_curve(r, f[0], rl, rs), rl)
+        return ws / wa if ws and wa else None
+
+    wr = jackknife(width_ratio, len(grs))
+    ws = half_width(r, gm, rl)
+    wa = half_width(r, ao_curve(r, fit[0], rl, rs), rl) if fit else None
+    ts = [t for t, _, _ in grs]
+    tacc = []
+    for t in ts:
+        v = accessible_volume(t.m["scene"], t.m["n_large"])
+        vb = t.m["scene"]["box"]["lx"] * t.m["scene"]["box"]["ly"] * t.m["scene"]["box"]["gap"]
+        tacc.append(t.m["T_dep"] * vb / v if fin(t.m.get("T_dep")) else None)
+    return {
+        "n": len(grs), "r": r, "G": G, "rl": rl, "rs": rs, "fit": fit,
+        "width_sim": ws, "width_ao": wa, "width_ratio": wr,
+        "P_over_T": scalar(ts, "P_over_T"), "chi2_seed": scalar(ts, "fit_chi2_dof"),
+        "G_contact": scalar(ts, "G_LL_contact"), "T_dep": scalar(ts, "T_dep"),
+        "T_dep_acc": mean_se(tacc), "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"),
+        "kurtosis_s": scalar(ts, "kurtosis_s"), "kurtosis_L": scalar(ts, "kurtosis_L"),
+        "flagged_PT": sum(1 for t in ts if t.m.get("P_over_T_err_lower_bound")),
+        "tasks": ts,
+    }
+
+
+def write_gr_table(outdir, name, g):
+    a = g["fit"][0] if g["fit"] else float("nan")
+    with open(os.path.join(outdir, name + "-gr.tsv"), "w") as f:
+        f.write("# %s: G_LL(r), mean and standard error over %d seeds; AO fit exp(V_ov P/T) of the mean\n"
+                "# P/T %.6g 1/m^3, r_L %.6g m, r_s %.6g m\n" % (name, g["n"], a, g["rl"], g["rs"]))
+        f.write("# r_m G_LL G_LL_se G_AO\n")
+        ao = ao_curve(g["r"], a, g["rl"], g["rs"]) if g["fit"] else [float("nan")] * len(g["r"])
+        for ri, (m, se, _), c in zip(g["r"], g["G"], ao):
+            f.write("%.6g %.6g %.6g %.6g\n" % (ri, m, se, c))
+
+
+def second_peak(g):
+    """Height of G at r0 = 2 r_L + 2 r_s above the flanks' baseline, per seed,
+    then mean and standard error over seeds."""
+    rl, rs = g["rl"], g["rs"]
+    r0 = 2 * rl + 2 * rs
+    hs, pos = [], []
+    for t in g["tasks"]:
+        c, _ = read_table(os.path.join(t.dir, "gr.tsv"))
+        r, G = c["r_m"], c["G_LL"]
+        win = [gi for ri, gi in zip(r, G) if abs(ri - r0) <= PEAK_HALF_RS * rs]
+        fl = [gi for ri, gi in zip(r, G) if FLANK_IN_RS * rs <= abs(ri - r0) <= FLANK_OUT_RS * rs]
+        if win and fl:
+            hs.append(sum(win) / len(win) - sum(fl) / len(fl))
+    # where the seed-mean G peaks within +- r_s of r0
+    near = [(m, ri) for ri, (m, _, _) in zip(g["r"], g["G"]) if abs(ri - r0) <= rs]
+    rpk = max(near)[1] if near else float("nan")
+    return {"height": mean_se(hs), "r0": r0, "r_peak": rpk}
+
+
+# ----------------------------------------------------------------- drag
+def table_mean(tasks, fname, xcol, ycol):
+    rows = {}
+    for t in tasks:
+        p = os.path.join(t.dir, fname)
+        if not os.path.exists(p):
+            continue
+        c, _ = read_table(p)
+        for x, y in zip(c.get(xcol, []), c.get(ycol, [])):
+            rows.setdefault(x, []).append(y)
+    return [(x, mean_se(v)) for x, v in sorted(rows.items())]
+
+
+def drag_part(points):
+    """D from the unforced sphere, v_term per force, the fit v = F / k_drag
+    through the origin and T_FD."""
+    d0 = None
+    forces = []
+    for pt, ts in points.items():
+        F = point_value(pt)
+        if len(ts) < MIN_SEEDS or F is None:
+            continue
+        if F == 0:
+            d0 = scalar(ts, "D_L")
+            d0_tasks = ts
+        else:
+            forces.append((F, scalar(ts, "v_term"), ts))
+    if d0 is None and not forces:
+        return None
+    fit = None
+    pts = [(F, v) for F, v, _ in forces if fin(v[0]) and fin(v[1]) and v[1] > 0]
+    if len(pts) >= 2:
+        sxx = sum(F * F / v[1] ** 2 for F, v in pts)
+        sxy = sum(F * v[0] / v[1] ** 2 for F, v in pts)
+        b = sxy / sxx
+        chi2 = sum((v[0] - b * F) ** 2 / v[1] ** 2 for F, v in pts)
+        dof = len(pts) - 1
+        fit = (b, 1 / math.sqrt(sxx), chi2, dof, chi2_sf(chi2, dof))
+    rows = []
+    for F, v, ts in forces:
+        tfd = (float("nan"), float("nan"))
+        if d0 and fin(d0[0]) and fin(v[0]) and v[0] != 0:
+            T = d0[0] * F / v[0]
+            rel = math.sqrt((d0[1] / d0[0]) ** 2 + (v[1] / v[0]) ** 2) if fin(d0[1]) else float("nan")
+            tfd = (T, abs(T) * rel)
+        rows.append({"F": F, "v": v, "n": v[2], "T_FD": tfd, "T_L": scalar(ts, "T_L"),
+                     "T_s": scalar(ts, "T_s")})
+    tfit = (float("nan"), float("nan"))
+    if fit and d0 and fin(d0[0]) and fit[0] != 0:
+        T = d0[0] / fit[0]
+        tfit = (T, abs(T) * math.sqrt((d0[1] / d0[0]) ** 2 + (fit[1] / fit[0]) ** 2))
+    res = {"D0": d0, "rows": rows, "fit": fit, "T_FD_fit": tfit,
+           "T_L0": scalar(d0_tasks, "T_L") if d0 else None,
+           "T_s0": scalar(d0_tasks, "T_s") if d0 else None}
+    res["msd"] = table_mean(d0_tasks, "msd.tsv", "tau_s", "msd_m2") if d0 else []
+    res["drift"] = {F: table_mean(ts, "drag.tsv", "tau_s", "drift_m") for F, _, ts in forces}
+    return res
+
+
+# ------------------------------------------------------------------- verdict
+def verdict(ok, part):
+    return "holds" if ok else ("holds in part" if part else "does not")
+
+
+def z_of(a, b):
+    """(a - b) in units of the combined standard error."""
+    if not (fin(a[0]) and fin(b[0]) and fin(a[1]) and fin(b[1])):
+        return float("nan")
+    s = math.sqrt(a[1] ** 2 + b[1] ** 2)
+    return (a[0] - b[0]) / s if s > 0 else float("nan")
+
+
+# ------------------------------------------------------------------- plots
+def gnuplot(script, outdir, log):
+    try:
+        res = subprocess.run(["gnuplot"], input=script, text=True, cwd=outdir,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    except FileNotFoundError:
+        log.append("gnuplot not found: no plots")
+        return
+    if res.returncode != 0:
+        log.append("gnuplot: " + res.stderr.strip()[-300:])
+
+
+PNG = 'set terminal pngcairo size 900,600 font ",12"\n'
+
+
+def plots(outdir, have, R, log):
+    """One PNG per figure whose tables were written (the tables are in outdir)."""
+    ex = lambda n: os.path.exists(os.path.join(outdir, n))
+    if ex("fig2-series.tsv"):
+        s = PNG + 'set output "fig2-clusters.png"\nset xlabel "t [s] from the random start"\n' \
+            'set ylabel "largest-cluster fraction f"; set y2label "mean n_{LL}"; set ytics nomirror; set y2tics\n' \
+            'set key top left\nset title "Fig. 2: clustering, mean and standard error over seeds"\n'
+        curves = []
+        for n, col in (("fig2", "red"), ("ctrl-nosmall", "blue"), ("ctrl-largeonly", "dark-green"),
+                       ("ctrl-frictionless", "orange")):
+            if ex(n + "-series.tsv"):
+                curves.append('"%s-series.tsv" u 1:2:3 w yerrorlines pt 7 ps 0.3 lc rgb "%s" t "f, %s"' % (n, col, n))
+                curves.append('"%s-series.tsv" u 1:4 axes x1y2 w l dt 2 lc rgb "%s" t "n_{LL}, %s"' % (n, col, n))
+        gnuplot(s + "plot " + ", ".join(curves) + "\n", outdir, log)
+    if ex("fig2-final.xyz"):
+        L = have.get("fig2_box_mm", 160)
+        s = ('set terminal pngcairo size 800,800 font ",12"\nset output "fig2-top-view.png"\nset size ratio -1\n'
+             'set xrange [0:%g]; set yrange [0:%g]\nset xlabel "x [mm]"; set ylabel "y [mm]"\n'
+             'set style fill solid 0.8 noborder\nset title "Fig. 2: top view at the end, seed %s (large red, small blue)"\n'
+             'plot "< tail -n +3 fig2-final.xyz" u ($2*1e3):($3*1e3):($8*1e3):(strcol(9) eq "L" ? 0xc03030 : 0x7090c0) '
+             'w circles lc rgb var notitle\n' % (L, L, have.get("fig2_seed", "1")))
+        gnuplot(s, outdir, log)
+    for n in ("fig3b", "fig3c", "fig3c-small-rs", "fig5"):
+        if not ex(n + "-gr.tsv"):
+            continue
+        g = R.get(n)
+        rl = g["rl"] if g else 0.004
+        rs = g["rs"] if g else 0.0012
+        s = PNG + ('set output "%s-gr.png"\nset xlabel "r / (2 r_L)"; set ylabel "G_{LL}(r)"\n'
+                   'set xrange [0.8:2.5]; set yrange [0:*]\nset title "%s: G_{LL}(r), mean and error over seeds, AO fit"\n'
+                   'set arrow 1 from first %g, graph 0 to first %g, graph 1 nohead dt 2 lc rgb "gray40"\n'
+                   'plot "%s-gr.tsv" u ($1/%g):2:3 w yerrorbars pt 7 ps 0.5 lc rgb "black" t "vlayer", '
+                   '"" u ($1/%g):4 w l lw 2 lc rgb "red" t "exp(V_{ov} P/T)"\n'
+                   % (n, n, (2 * rl + 2 * rs) / (2 * rl), (2 * rl + 2 * rs) / (2 * rl), n, 2 * rl, 2 * rl))
+        gnuplot(s, outdir, log)
+    if ex("fig4a-vdist.tsv"):
+        s = PNG + ('set output "fig4a-vdist.png"\nset logscale y; set yrange [1e-5:1]; set xrange [-5:5]\n'
+                   'set xlabel "v / v_0"; set ylabel "P(v / v_0)"\nset title "Fig. 4a: horizontal velocity distributions"\n'
+                   'plot "fig4a-vdist.tsv" u 1:($2>0?$2:1/0):3 w yerrorbars pt 9 lc rgb "red" t "large", '
+                   '"" u 1:($4>0?$4:1/0):5 w yerrorbars pt 5 ps 0.6 lc rgb "black" t "small", '
+                   '"" u 1:6 w l lc rgb "blue" t "Gaussian"\n')
+        gnuplot(s, outdir, log)
+    if ex("fig4b-msd.tsv"):
+        s = PNG + ('set output "fig4b-msd-drift.png"\nset logscale xy\nset xlabel "t [s]"\n'
+                   'set ylabel "<x^2> [m^2] (F = 0), <x> [m] (F > 0)"\nset key top left\n'
+                   'set title "Fig. 4b: MSD of the unforced sphere and drift under F, mean over seeds"\n'
+                   'plot "fig4b-msd.tsv" u 1:2 w lp pt 7 ps 0.5 lc rgb "black" t "<x^2>, F = 0"')
+        if ex("fig4b-drift.tsv"):
+            for i, F in enumerate(have.get("forces", [])):
+                s += (', "fig4b-drift.tsv" index %d u 1:($2>0?$2:1/0) w lp pt 5 ps 0.5 t "<x>, F = %g mN"'
+                      % (i, F * 1e3))
+        gnuplot(s + "\n", outdir, log)
+    if ex("fig4b-vterm.tsv"):
+        s = PNG + ('set output "fig4b-vterm.png"\nset xlabel "F [mN]"; set ylabel "v_{term} [m/s]"\n'
+                   'set xrange [0:*]; set yrange [0:*]\nset key top left\nset title "Fig. 4b: linear response"\n'
+                   'b = %g\nplot "fig4b-vterm.tsv" u ($1*1e3):2:3 w yerrorbars pt 7 lc rgb "black" t "vlayer", '
+                   'b*x*1e-3 w l lc rgb "red" t "v = F / k_{drag}"\n' % have.get("drag_slope", 0))
+        gnuplot(s, outdir, log)
+    if ex("fig4c-temperatures.tsv"):
+        s = PNG + ('set output "fig4c-temperatures.png"\nset xlabel "T_{dep} [J]"; set ylabel "T [J]"\n'
+                   'set key top left\nset title "Fig. 4c: T_s, T_L, T_{FD} against T_{dep} (box volume)"\n'
+                   'plot "fig4c-temperatures.tsv" u 2:4:3:5 w xyerrorbars pt 5 lc rgb "black" t "T_s", '
+                   '"" u 2:6:3:7 w xyerrorbars pt 7 lc rgb "red" t "T_L", '
+                   '"" u 2:8:3:9 w xyerrorbars pt 9 lc rgb "dark-green" t "T_{FD}", x w l dt 2 lc rgb "gray" t "T = T_{dep}"\n')
+        gnuplot(s, outdir, log)
+
+
+# ------------------------------------------------------------------- report
+def analyse(args):
+    quick = args.quick
+    want = args.parts.split() if args.parts else [p[0] for p in PARTS]
+    os.makedirs(args.out, exist_ok=True)
+    log = []
+    P = {}  # part -> {point: [done tasks]}
+    counts = {}
+    for name, _, qdur, _ in PARTS:
+        if name not in want:
+            continue
+        sweep = os.path.join(args.sweeps, "repro-%s.ini" % name)
+        out = os.path.join(args.runs, name)
+        dur = qdur if quick else sweep_duration(sweep)
+        tasks = list_tasks(args.headless, sweep, out, dur, quick)
+        P[name] = points_of(tasks)
+        counts[name] = (sum(1 for t in tasks if t.status == "done"), len(tasks),
+                        sum(1 for t in tasks if t.status == "failed"),
+                        sum(t.m.get("wall_s") or 0 for t in tasks if t.status == "done"))
+
+    def pt(name, point="-"):
+        ts = P.get(name, {}).get(point, [])
+        return ts if len(ts) >= MIN_SEEDS else None
+
+    R = {}
+    have = {}
+    # clustering: Fig. 2 and the controls
+    for name in ("fig2", "ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
+        ts = pt(name)
+        if ts:
+            cl = cluster_part(ts)
+            if cl["n"] >= MIN_SEEDS:
+                R[name] = cl
+                write_cluster_tables(args.out, name, cl)
+                if name == "fig2":
+                    t0 = sorted(ts, key=lambda t: t.seed)[0]
+                    src = os.path.join(t0.dir, "final.xyz")
+                    if os.path.exists(src):
+                        with open(src) as fi, open(os.path.join(args.out, "fig2-final.xyz"), "w") as fo:
+                            fo.write(fi.read())
+                        have["fig2_seed"] = str(t0.seed)
+                        have["fig2_box_mm"] = t0.m["scene"]["box"]["lx"] * 1e3
+    for name in ("fig3b", "fig3c", "fig3c-small-rs", "fig5"):
+        ts = pt(name)
+        g = gr_part(ts) if ts else None
+        if g:
+            R[name] = g
+            write_gr_table(args.out, name, g)
+    if "fig3c" in R:
+        vd = {}
+        for col in ("P_L", "P_s", "gauss"):
+            vd[col] = table_mean(R["fig3c"]["tasks"], "vdist.tsv", "c", col)
+        if vd["P_L"]:
+            with open(os.path.join(args.out, "fig4a-vdist.tsv"), "w") as f:
+                f.write("# Fig. 4a: horizontal velocity distributions of the fig3c runs, c = v / v0, mean and\n"
+                        "# standard error over %d seeds\n# c P_L P_L_se P_s P_s_se gauss\n" % R["fig3c"]["n"])
+                for (c, l), (_, s), (_, gs) in zip(vd["P_L"], vd["P_s"], vd["gauss"]):
+                    f.write("%.6g %.6g %.6g %.6g %.6g %.6g\n" % (c, l[0], l[1], s[0], s[1], gs[0]))
+    if "fig5" in R:
+        R["fig5_peak"] = second_peak(R["fig5"])
+    if "fig4b" in P:
+        d = drag_part(P["fig4b"])
+        if d:
+            R["fig4b"] = d
+            if d["msd"]:
+                with open(os.path.join(args.out, "fig4b-msd.tsv"), "w") as f:
+                    f.write("# Fig. 4b: MSD per component of the unforced sphere, mean and se over seeds\n"
+                            "# tau_s msd_m2 msd_se_m2\n")
+                    for x, (m, se, _) in d["msd"]:
+                        f.write("%.6g %.6g %.6g\n" % (x, m, se))
+            if d["drift"]:
+                have["forces"] = sorted(d["drift"])
+                with open(os.path.join(args.out, "fig4b-drift.tsv"), "w") as f:
+                    f.write("# Fig. 4b: drift <x>(t) of the forced sphere, one block per force, mean and se\n"
+                            "# over seeds\n# tau_s drift_m drift_se_m\n")
+                    for F in have["forces"]:
+                        f.write("# F = %g N\n" % F)
+                        for x, (m, se, _) in d["drift"][F]:
+                            f.write("%.6g %.6g %.6g\n" % (x, m, se))
+                        f.write("\n\n")
+            with open(os.path.join(args.out, "fig4b-vterm.tsv"), "w") as f:
+                f.write("# Fig. 4b: terminal velocity against the force, mean and se over seeds; T_FD = D F / v_term\n"
+                        "# F_N v_term_m_s v_term_se T_FD_J T_FD_se n_seeds\n")
+                for row in d["rows"]:
+                    f.write("%.6g %.6g %.6g %.6g %.6g %d\n" % (row["F"], row["v"][0], row["v"][1],
+                                                              row["T_FD"][0], row["T_FD"][1], row["n"]))
+            if d["fit"]:
+                have["drag_slope"] = d["fit"][0]
+    if "fig4c" in P:
+        rows = []
+        for point, ts in P["fig4c"].items():
+            if len(ts) < MIN_SEEDS:
+                continue
+            rho = point_value(point)
+            tacc = []
+            for t in ts:
+                v = accessible_volume(t.m["scene"], t.m["n_large"])
+                vb = t.m["scene"]["box"]["lx"] * t.m["scene"]["box"]["ly"] * t.m["scene"]["box"]["gap"]
+                tacc.append(t.m["T_dep"] * vb / v if fin(t.m.get("T_dep")) else None)
+            rows.append({"rho": rho, "T_dep": scalar(ts, "T_dep"), "T_dep_acc": mean_se(tacc),
+                         "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"), "T_FD": scalar(ts, "T_FD"),
+                         "P_over_T": scalar(ts, "P_over_T"), "G_contact": scalar(ts, "G_LL_contact"),
+                         "n": len(ts)})
+        if rows:
+            R["fig4c"] = rows
+            with open(os.path.join(args.out, "fig4c-temperatures.tsv"), "w") as f:
+                f.write("# Fig. 4c: temperatures [J] against rho_s, mean and se over seeds; T_dep with the box volume\n"
+                        "# (as the core) and with the volume the small spheres' centres can reach (T_dep_acc)\n"
+                        "# rho_s T_dep T_dep_se T_s T_s_se T_L T_L_se T_FD T_FD_se T_dep_acc T_dep_acc_se P_over_T P_over_T_se n_seeds\n")
+                for r in rows:
+                    f.write("%g %s %d\n" % (r["rho"], " ".join("%.6g %.6g" % (r[k][0], r[k][1]) for k in
+                            ("T_dep", "T_s", "T_L", "T_FD", "T_dep_acc", "P_over_T")), r["n"]))
+    # sensitivity
+    sens = []
+    for name in ("sens-tc", "sens-dt", "sens-gt", "sens-history", "sens-mu", "sens-muw"):
+        for point, ts in P.get(name, {}).items():
+            if len(ts) < MIN_SEEDS:
+                sens.append({"part": name, "point": point, "n": len(ts)})
+                continue
+            cl = cluster_part(ts)
+            sens.append({"part": name, "point": point, "n": len(ts),
+                         "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"),
+                         "G_contact": scalar(ts, "G_LL_contact"), "P_over_T": scalar(ts, "P_over_T"),
+                         "n_rise": cl["n_rise"], "n_t_half": cl["n_t_half"], "f_plateau": cl["f_plateau"]})
+    R["sens"] = sens
+    if any("T_s" in s for s in sens):
+        with open(os.path.join(args.out, "sensitivity.tsv"), "w") as f:
+            f.write("# sensitivity: mean and se over seeds; n_rise = n_LL plateau - start, n_t_half = time to half of it\n"
+                    "# part point T_s T_s_se T_L T_L_se G_contact G_contact_se P_over_T P_over_T_se n_rise n_rise_se "
+                    "n_t_half_s n_t_half_se f_plateau f_plateau_se n_seeds\n")
+            for s in sens:
+                if "T_s" in s:
+                    f.write("%s %s %s %d\n" % (s["part"], s["point"].replace(" ", ""), " ".join(
+                        "%.6g %.6g" % (s[k][0], s[k][1]) for k in
+                        ("T_s", "T_L", "G_contact", "P_over_T", "n_rise", "n_t_half", "f_plateau")), s["n"]))
+    if not args.no_plots:
+        plots(args.out, have, R, log)
+    doc = report(args, R, counts)
+    with open(args.doc, "w") as f:
+        f.write(doc)
+    for line in log:
+        print("reproduce.py: " + line, file=sys.stderr)
+    print("reproduce.py: wrote %s and the tables in %s" % (args.doc, args.out), file=sys.stderr)
+
+
+def report(args, R, counts):
+    rel = os.path.relpath(args.out, os.path.dirname(os.path.abspath(args.doc)) or ".")
+    L = []
+    w = L.append
+    w("# The paper, reproduced%s\n" % (" (quick mode: 2 seeds, short runs; not the study)" if args.quick else ""))
+    w("Melby, Prevost, Egolf and Urbach's claims, each against an ensemble of vlayer runs. Written by")
+    w("`make reproduce` (`bench/reproduce.sh`, analysis `bench/reproduce.py`) from the runs of this build;")
+    w("a row whose runs are missing says \"%s\". Tables: `%s/*.tsv`.\n" % (NOT_RUN, rel))
+    w("| | |\n|---|---|")
+    w("| build | %s |" % (args.commit or "unknown"))
+    w("| numerics | t_c = 100 µs, dt = t_c/10 = 10 µs, skin 0.8 mm (the figure presets have t_c = 50 µs, dt = t_c/50; "
+      "the sensitivity rows below test the coarsening); Fig. 3c with r_s − 60 %: t_c = 50 µs |")
+    w("| seeds | %s |" % ("2 per point (quick mode)" if args.quick else
+                          "8 per point for the figures and the no-small / large-only controls; 4 for the frictionless "
+                          "control and the sensitivity rows"))
+    w("| errors | ± is the standard error of the mean over seeds (sample sd / √n); the peak width and the fit of "
+      "the seed-mean G_LL use a jackknife over seeds and the bins' seed errors |")
+    w("| wall time of the run | %s |" % ("%.0f s (this invocation of make reproduce, JOBS=%s)" % (args.wall_s, args.jobs)
+                                        if args.wall_s else "n/a"))
+    w("| the tasks' own wall times, summed | %.0f s (manifest.json `wall_s`: one thread each; of the last "
+      "process where a task was resumed) |" % sum(v[3] for v in counts.values()))
+    w("| tasks complete / all (failed) | %s |\n" % ", ".join("%s %d/%d%s" % (k, v[0], v[1], " (%d)" % v[2] if v[2] else "")
+                                                            for k, v in counts.items()))
+    # ---------------------------------------------------------- claims table
+    w("## Claims\n")
+    w("| claim (paper) | vlayer (mean ± se over seeds) | verdict | depends on |")
+    w("|---|---|---|---|")
+    # 1 segregation
+    f2 = R.get("fig2")
+    if f2:
+        ns = R.get("ctrl-nosmall")
+        rise = f2["f_rise"]
+        ok = fin(rise[0]) and fin(rise[1]) and rise[0] > Z_RESOLVED * rise[1]
+        ctrl = ""
+        part = False
+        if ns:
+            zc = z_of(f2["n_rise"], ns["n_rise"])
+            ctrl = "; without small spheres n_LL rises %s (%.1f σ below)" % (fmt_ms(ns["n_rise"]), zc)
+            ok = ok and fin(zc) and zc > Z_RESOLVED
+            part = fin(rise[0]) and rise[0] > 0
+        else:
+            ctrl = "; control without small spheres %s" % NOT_RUN
+        txt = ("f %s → %s, n_LL %s → %s, half the rise of f at %s s%s" %
+               (fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
+                fmt_ms(f2["f_t_half"]), ctrl))
+        w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | μ, μ_w (sensitivity), box size |"
+          % (txt, verdict(ok, part)))
+    else:
+        w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | |" % (NOT_RUN, NOT_RUN))
+    # 2 peak width
+    for key, claim in (("fig3b", "Peak width and shape of G_LL from the AO form exp(−V_ex P/T) (Fig. 3b)"),
+                       ("fig3c-small-rs", "The same agreement with r_s reduced by 60 % (Fig. 3c text)")):
+        g = R.get(key)
+        if g and g["fit"]:
+            wr = g["width_ratio"]
+            chi = g["fit"][2] / g["fit"][3] if g["fit"][3] > 0 else float("nan")
+            ok = fin(wr[0]) and fin(wr[1]) and abs(wr[0] - 1) <= Z_RESOLVED * wr[1]
+            part = fin(wr[0]) and abs(wr[0] - 1) <= PART_TOLERANCE
+            w("| %s | half-excess width / AO's %s; fit of the seed-mean G: P/T %s m⁻³, χ²/dof %.2f (%d dof); "
+              "P/T per seed %s m⁻³ | %s | t_c (sensitivity), the 2-D projection of G |"
+              % (claim, fmt_ms(wr), fmt(g["fit"][0], g["fit"][1]), chi, g["fit"][3], fmt_ms(g["P_over_T"]),
+                 verdict(ok, part)))
+        else:
+            w("| %s | %s | %s | |" % (claim, NOT_RUN, NOT_RUN))
+    # 4 Gaussian
+    g = R.get("fig3c")
+    if g and fin(g["kurtosis_s"][0]):
+        ks, kl = g["kurtosis_s"], g["kurtosis_L"]
+        dev_s = abs(ks[0] - 3)
+        ok = dev_s < GAUSS_KURTOSIS_TOL and (not fin(kl[0]) or dev_s < abs(kl[0] - 3))
+        w("| Small spheres' horizontal velocities Gaussian over the whole range, large ones near the centre (Fig. 4a) "
+          "| kurtosis small %s, large %s (Gaussian 3) | %s | e, μ (not scanned here) |"
+          % (fmt_ms(ks), fmt_ms(kl), verdict(ok, dev_s < 2 * GAUSS_KURTOSIS_TOL)))
+    else:
+        w("| Small spheres' horizontal velocities Gaussian (Fig. 4a) | %s | %s | |" % (NOT_RUN, NOT_RUN))
+    # 5 T_dep rising
+    rows = R.get("fig4c")
+    if rows and len(rows) >= 2:
+        lo, hi = rows[0], rows[-1]
+
+        def ratio(k):
+            a, b = lo[k], hi[k]
+            if not (fin(a[0]) and fin(b[0]) and a[0] != 0):
+                return (float("nan"), float("nan"))
+            r = b[0] / a[0]
+            return (r, abs(r) * math.sqrt((a[1] / a[0]) ** 2 + (b[1] / b[0]) ** 2))
+        rd, rs_, rl = ratio("T_dep"), ratio("T_s"), ratio("T_L")
+        ok = fin(rd[0]) and fin(rd[1]) and rd[0] - 1 > Z_RESOLVED * rd[1] and rd[0] > rs_[0] and rd[0] > rl[0]
+        part = fin(rd[0]) and rd[0] > 1
+        w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | from ρ_s = %g to %g: T_dep × %s, "
+          "T_s × %s, T_L × %s | %s | the pressure's volume convention (rescales T_dep, not its trend), t_c |"
+          % (lo["rho"], hi["rho"], fmt_ms(rd), fmt_ms(rs_), fmt_ms(rl), verdict(ok, part)))
+    else:
+        w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
+    # 6 T_FD
+    d = R.get("fig4b")
+    if rows and d:
+        closest, differs = 0, 0
+        for r in rows:
+            tfd = r["T_FD"][0]
+            if not fin(tfd):
+                continue
+            dists = {k: abs(tfd - r[k][0]) for k in ("T_s", "T_L", "T_dep") if fin(r[k][0])}
+            if dists and min(dists, key=dists.get) == "T_L":
+                closest += 1
+            if abs(z_of(r["T_FD"], r["T_dep"])) > Z_RESOLVED:
+                differs += 1
+        n = len(rows)
+        ok = closest == n and differs == n
+        w("| T_FD = D F / v_term differs from T_dep and is closest to T_L (Fig. 4b, 4c) | T_FD closest to T_L at %d "
+          "of %d densities, resolved from T_dep at %d of %d; single tracer (ρ_s 0.096): T_FD %s J (D of the unforced "
+          "sphere, k_drag from the fit), T_L %s J, T_s %s J | %s | the drag's linear response (Fig. 4b row), t_c |"
+          % (closest, n, differs, n, fmt_ms(d["T_FD_fit"]), fmt_ms(d["T_L0"]) if d["T_L0"] else "n/a",
+             fmt_ms(d["T_s0"]) if d["T_s0"] else "n/a", verdict(ok, closest > n / 2 or differs > n / 2)))
+    else:
+        w("| T_FD differs from T_dep and is closest to T_L (Fig. 4b, 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
+    # 7 second peak
+    pk = R.get("fig5_peak")
+    if pk:
+        h = pk["height"]
+        zz = h[0] / h[1] if fin(h[1]) and h[1] > 0 else float("nan")
+        near = abs(pk["r_peak"] - pk["r0"]) <= PEAK_HALF_RS * R["fig5"]["rs"]
+        ok = fin(zz) and zz > Z_RESOLVED and near
+        w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | height above the local baseline %s "
+          "(%.1f σ); the seed-mean G peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | t_c, friction |"
+          % (fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > Z_RESOLVED)))
+    else:
+        w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s | %s | |" % (NOT_RUN, NOT_RUN))
+    w("\nVerdicts: *holds* when the number is resolved (beyond %g standard errors) in the paper's direction;"
+      " *holds in part* when it points that way but is not resolved, or misses by less than %d %%;"
+      " *does not* otherwise." % (Z_RESOLVED, PART_TOLERANCE * 100))
+    w("The oblique-impact benchmark of the two tangential models (Chung & Ooi 2011, Test 4) is "
+      "[docs/impact.md](%s), not redone here.\n" % ("impact.md" if not args.quick else "../docs/impact.md"))
+    # ---------------------------------------------------------- per figure
+    w("## Fig. 2: segregation from the random start\n")
+    if f2:
+        w("Series: `fig2-series.tsv` (%d seeds), per seed `fig2-seeds.tsv`. Start: the first %.3g s; plateau: the "
+          "last third of the run; stationarity: the drift of the plateau window (least-squares slope × its length), "
+          "f %s, n_LL %s (a drift resolved from 0 means the run is not yet at its plateau). Time to half the rise "
+          "(centred %.3g s running mean): f %s s, n_LL %s s."
+          % (f2["n"], START_WINDOW_S, fmt_ms(f2["f_drift"]), fmt_ms(f2["n_drift"]), SMOOTH_WINDOW_S,
+             fmt_ms(f2["f_t_half"]), fmt_ms(f2["n_t_half"])))
+        w("\n![clusters](%s/fig2-clusters.png)\n![top view](%s/fig2-top-view.png)\n" % (rel, rel))
+    else:
+        w(NOT_RUN + ".\n")
+    w("## Controls: is the clustering depletion?\n")
+    w("| run | f start | f plateau | n_LL start | n_LL plateau | n_LL rise | t_half of n_LL [s] | seeds |")
+    w("|---|---|---|---|---|---|---|---|")
+    for name in ("fig2", "ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
+        c = R.get(name)
+        if c:
+            w("| %s | %s | %s | %s | %s | %s | %s | %d |" % (name, fmt_ms(c["f_start"]), fmt_ms(c["f_plateau"]),
+              fmt_ms(c["n_start"]), fmt_ms(c["n_plateau"]), fmt_ms(c["n_rise"]), fmt_ms(c["n_t_half"]), c["n"]))
+        else:
+            w("| %s | %s | | | | | | 0 |" % (name, NOT_RUN))
+    w("\nf is not comparable across different numbers of large spheres (the random start differs); n_LL is. "
+      "A clustering that survives without small spheres is not depletion.\n")
+    for key, title in (("fig3b", "Fig. 3b: G_LL and the AO fit"), ("fig3c", "Fig. 3c: G_LL and the AO fit"),
+                       ("fig3c-small-rs", "Fig. 3c with r_s − 60 %"), ("fig5", "Fig. 5: the second peak")):
+        w("## %s\n" % title)
+        g = R.get(key)
+        if not g:
+            w(NOT_RUN + ".\n")
+            continue
+        chi = "%.2f (%d dof)" % (g["fit"][2] / g["fit"][3], g["fit"][3]) if g["fit"] and g["fit"][3] else "n/a"
+        w("%d seeds. G_LL at contact %s; P/T per seed %s m⁻³ (%d of %d seeds flag their own error a lower bound), "
+          "the runs' own χ²/dof %s; fit of the seed-mean G_LL with the seed errors: P/T %s m⁻³, χ²/dof %s (the bins of "
+          "one seed move together, so this χ² still counts correlated bins as independent). T_s %s J, T_L %s J; "
+          "T_dep = P_small/(P/T) %s J with the box volume, %s J with the volume the small spheres' centres can reach."
+          % (g["n"], fmt_ms(g["G_contact"]), fmt_ms(g["P_over_T"]), g["flagged_PT"], g["n"], fmt_ms(g["chi2_seed"]),
+             fmt(g["fit"][0], g["fit"][1]) if g["fit"] else "n/a", chi, fmt_ms(g["T_s"]), fmt_ms(g["T_L"]),
+             fmt_ms(g["T_dep"]), fmt_ms(g["T_dep_acc"])))
+        if key == "fig5" and "fig5_peak" in R:
+            pk = R["fig5_peak"]
+            w(" Second peak: the mean of G over r0 ± %.2g r_s less the mean over the flanks %.2g–%.2g r_s either side, "
+              "per seed: %s." % (PEAK_HALF_RS, FLANK_IN_RS, FLANK_OUT_RS, fmt_ms(pk["height"])))
+        w("\n![%s](%s/%s-gr.png)\n" % (key, rel, key))
+        if key == "fig3c":
+            w("### Fig. 4a: velocity distributions (the fig3c runs, as in the paper)\n")
+            w("Kurtosis of v_x, v_y: small %s, large %s (3 for a Gaussian). `fig4a-vdist.tsv`.\n"
+              % (fmt_ms(g["kurtosis_s"]), fmt_ms(g["kurtosis_L"])))
+            w("![fig4a](%s/fig4a-vdist.png)\n" % rel)
+    w("## Fig. 4b: drag and diffusion of one large sphere\n")
+    if d:
+        w("| F [mN] | v_term [m/s] | T_FD = D F / v_term [J] | seeds |\n|---|---|---|---|")
+        for r in d["rows"]:
+            w("| %g | %s | %s | %d |" % (r["F"] * 1e3, fmt_ms(r["v"]), fmt_ms(r["T_FD"]), r["n"]))
+        if d["fit"]:
+            b, be, chi2, dof, p = d["fit"]
+            w("\nLinear response: v = F / k_drag through the origin, k_drag = %s kg/s, χ² = %.2f for %d dof "
+              "(p = %.2g; a small p means v_term is not proportional to F at these forces). D of the unforced "
+              "sphere %s m²/s; T_FD from the fit %s J.\n"
+              % (fmt(1 / b, be / b ** 2), chi2, dof, p, fmt_ms(d["D0"]) if d["D0"] else "n/a", fmt_ms(d["T_FD_fit"])))
+        else:
+            w("\nToo few forces for the linear-response fit.\n")
+        w("![msd](%s/fig4b-msd-drift.png)\n![vterm](%s/fig4b-vterm.png)\n" % (rel, rel))
+    else:
+        w(NOT_RUN + ".\n")
+    w("## Fig. 4c: temperatures against T_dep\n")
+    if rows:
+        w("| ρ_s | T_dep (box) [J] | T_dep (accessible) [J] | T_s [J] | T_L [J] | T_FD [J] | P/T [m⁻³] | seeds |")
+        w("|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            w("| %g | %s | %s | %s | %s | %s | %s | %d |" % (r["rho"], fmt_ms(r["T_dep"]), fmt_ms(r["T_dep_acc"]),
+              fmt_ms(r["T_s"]), fmt_ms(r["T_L"]), fmt_ms(r["T_FD"]), fmt_ms(r["P_over_T"]), r["n"]))
+        w("\nThe volume convention: the core's virial pressure divides by the box volume L_x L_y h; the small "
+          "spheres' centres reach only the slab r_s < z < h − r_s less the large spheres' exclusion spheres "
+          "(radius r_L + r_s). Both the kinetic and the contact terms scale with 1/V, so T_dep(accessible) = "
+          "T_dep(box) × V_box/V_acc: a factor that changes slightly with ρ_L only, so it rescales T_dep and leaves "
+          "its trend with ρ_s as it is. T_FD here is the presets' (four tagged spheres, 2 mN, D of all large "
+          "spheres with the drift removed), not the single tracer of Fig. 4b.\n")
+        w("![fig4c](%s/fig4c-temperatures.png)\n" % rel)
+    else:
+        w(NOT_RUN + ".\n")
+    # ---------------------------------------------------------- sensitivity
+    w("## Sensitivity to what the paper leaves open\n")
+    w("The default.ini scene (Fig. 2's mixture, 96 mm box) from the random start; each row's ± is the seed "
+      "scatter; z is the difference from the reference row (t_c = 100 µs, dt = t_c/10, Coulomb, γ_t/γ_n = 0.5, "
+      "μ = μ_w = 0.2) in combined standard errors. n_LL rise is the plateau of the mean number of large neighbours "
+      "less its start, the clustering measure; t_half its time to half the rise.\n")
+    w("| scan | value | T_s [J] | T_L [J] | G_LL contact | P/T [m⁻³] | n_LL rise | t_half [s] | seeds |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    base = None
+    for s in R["sens"]:
+        if s["part"] == "sens-gt" and s["point"].endswith("=0.5") and "T_s" in s:
+            base = s
+    for s in R["sens"]:
+        if "T_s" not in s:
+            w("| %s | %s | %s | | | | | | %d |" % (s["part"], s["point"], NOT_RUN, s["n"]))
+            continue
+
+        def zc(k):
+            if base is None or s is base:
+                return fmt_ms(s[k])
+            z = z_of(s[k], base[k])
+            return "%s (z %.1f)" % (fmt_ms(s[k]), z) if fin(z) else fmt_ms(s[k])
+        w("| %s | %s | %s | %s | %s | %s | %s | %s | %d |" % (s["part"], s["point"], zc("T_s"), zc("T_L"),
+          zc("G_contact"), zc("P_over_T"), zc("n_rise"), fmt_ms(s["n_t_half"]), s["n"]))
+    if not R["sens"]:
+        w("| all | | %s | | | | | | 0 |" % NOT_RUN)
+    w("\nWhich friction knob acts: with γ_t = 0.5 γ_n the regularised Coulomb force min(γ_t |v_t|, μ|F_n|) is "
+      "capped by μ|F_n| only in the fastest sliding contacts, so the γ_t/γ_n scan, not the μ scan, sets the "
+      "friction in most contacts; compare the two scans' z above.\n")
+    return "\n".join(L) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--plan", action="store_true", help="print the parts and their quick lengths")
+    ap.add_argument("--headless", default="build/vlayer-headless")
+    ap.add_argument("--sweeps", default="presets/sweeps")
+    ap.add_argument("--runs", default="runs/repro")
+    ap.add_argument("--out", default="docs/reproduction")
+    ap.add_argument("--doc", default="docs/reproduction.md")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--wall-s", type=float, default=0)
+    ap.add_argument("--jobs", default="2")
+    ap.add_argument("--commit", default="")
+    ap.add_argument("--parts", default="")
+    ap.add_argument("--no-plots", action="store_true")
+    args = ap.parse_args()
+    if args.plan:
+        for name, _, qd, qw in PARTS:
+            print("%s\t%s\t%g\t%g" % (name, os.path.join(args.sweeps, "repro-%s.ini" % name), qd, qw))
+        return
+    analyse(args)
+
+
+if __name__ == "__main__":
+    main()
