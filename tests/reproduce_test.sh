@@ -1,0 +1,80 @@
+#!/bin/sh
+# tests/reproduce_test.sh -- the analysis of `make reproduce` (bench/reproduce.py)
+# on synthetic runs whose answers are known: a Fig. 2 sweep of 4 seeds whose
+# series.tsv ramp the cluster fraction f linearly from 0.1 (t < 5 s) to a
+# plateau of 0.5, 0.6, 0.7 (seeds 1-3) at t = 13, 15, 17 s, so the plateaus
+# are 0.5/0.6/0.7 (mean 0.600, standard error 0.058) and half the rise is
+# reached at 9, 10, 11 s (mean 10, se 0.58). Seed 4 failed (its manifest
+# says so, its series plateaus at 5.0): it must not be counted. Fig. 3b has
+# no runs: its rows must say "not run". Needs the built vlayer-headless (for
+# --sweep --list) and python3.
+set -u
+cd "$(dirname "$0")/.." || exit 2
+BUILD=${BUILD:-build}
+. tests/checks.sh
+# check WHAT CMD...: runs CMD, counts WHAT as held when it exits 0
+check() { what=$1; shift; "$@" && ok || bad "$what"; }
+H=$BUILD/vlayer-headless
+command -v python3 >/dev/null 2>&1 || { echo "python3 missing"; exit 1; }
+[ -x "$H" ] || { echo "$H missing: build first"; exit 1; }
+T=$(mktemp -d "${TMPDIR:-/tmp}/vlayer-repro.XXXXXX") || exit 2
+trap 'rm -rf "$T"' EXIT INT TERM
+mkdir -p "$T/sweeps"
+sed 's/^seeds = .*/seeds = 1-4/' presets/sweeps/repro-fig2.ini >"$T/sweeps/repro-fig2.ini"
+cp presets/sweeps/repro-fig3b.ini "$T/sweeps/"
+
+# the synthetic task directories, where --list puts them
+"$H" --sweep "$T/sweeps/repro-fig2.ini" --out "$T/runs/fig2" --list >"$T/list" ||
+  { echo "--list failed"; exit 1; }
+python3 - "$T/list" <<'EOF' || { echo "could not write the synthetic runs"; exit 1; }
+import json, os, sys
+plateau = {1: 0.5, 2: 0.6, 3: 0.7, 4: 5.0}
+ramp_end = {1: 13.0, 2: 15.0, 3: 17.0, 4: 15.0}
+f0, ramp_start, dt_s, duration = 0.1, 5.0, 0.05, 80.0
+for line in open(sys.argv[1]):
+    idx, _, seed, d = line.rstrip("\n").split("\t")
+    seed = int(seed)
+    os.makedirs(d, exist_ok=True)
+    json.dump({"status": "ok" if seed != 4 else "health", "seed": seed, "time": duration,
+               "dt": 1e-5, "steps": 8000000}, open(os.path.join(d, "manifest.json"), "w"))
+    with open(os.path.join(d, "series.tsv"), "w") as f:
+        f.write("# synthetic\n# t_s seg_fraction seg_neighbours\n")
+        for i in range(int(duration / dt_s) + 1):
+            t = i * dt_s
+            x = min(1.0, max(0.0, (t - ramp_start) / (ramp_end[seed] - ramp_start)))
+            fr = f0 + (plateau[seed] - f0) * x
+            f.write("%.10g %.10g %.10g\n" % (t, fr, 2 * fr))
+EOF
+
+python3 bench/reproduce.py --headless "$H" --sweeps "$T/sweeps" --runs "$T/runs" --out "$T/out" \
+  --doc "$T/doc.md" --parts "fig2 fig3b" --no-plots >"$T/py.log" 2>&1
+check "the analysis runs on the synthetic sweep" test $? = 0
+[ -f "$T/out/fig2-seeds.tsv" ] || { cat "$T/py.log"; }
+
+# per seed: plateau and time to half the rise (the running mean reaches the
+# half point at the ramp's middle, or one sample, 0.05 s, later)
+per_seed() { # seed plateau t_half
+  awk -v s="$1" -v p="$2" -v th="$3" '!/^#/ && $1 == s {
+      ok = ($3 - p < 1e-9 && p - $3 < 1e-9) && ($5 >= th - 1e-9 && $5 <= th + 0.051); found = 1 }
+    END { exit !(found && ok) }' "$T/out/fig2-seeds.tsv"
+}
+check "seed 1: plateau 0.5, half the rise at 9 s" per_seed 1 0.5 9
+check "seed 2: plateau 0.6, half the rise at 10 s" per_seed 2 0.6 10
+check "seed 3: plateau 0.7, half the rise at 11 s" per_seed 3 0.7 11
+check "the failed seed 4 is left out" sh -c "! awk '!/^#/ && \$1 == 4' '$T/out/fig2-seeds.tsv' | grep -q ."
+check "the claim row gives the mean plateau 0.600 ± 0.058 over 3 seeds" grep -q "→ 0.600 ± 0.058, n_LL" "$T/doc.md"
+check "the time to half the rise is 10.00-10.05 ± 0.58 s" grep -q "half the rise of f at 10\.0[0-5] ± 0\.58 s" "$T/doc.md"
+check "the claims without runs say not run" \
+  sh -c "grep -c '| not run | not run |' '$T/doc.md' | awk '{ exit !(\$1 >= 5) }'"
+check "the Fig. 3b section says not run" sh -c "grep -A2 '^## Fig. 3b' '$T/doc.md' | grep -q '^not run'"
+check "the segregation row holds (a resolved rise)" sh -c "grep '^| Segregation' '$T/doc.md' | grep -q '| holds |'"
+# every part of the plan has its sweep file, and each is valid (--list checks
+# every key and every grid point's scene) with at least 4 seeds per point
+for p in $(python3 bench/reproduce.py --plan | cut -f1); do
+  f=presets/sweeps/repro-$p.ini
+  n=$("$H" --sweep "$f" --list 2>"$T/stderr" | cut -f3 | sort -u | wc -l)
+  [ "$n" -ge 4 ] && ok || bad "$f: --list failed or fewer than 4 seeds: $(head -c 300 "$T/stderr")"
+done
+
+echo "$checks checks, $failed failed"
+[ "$failed" = 0 ]
