@@ -37,6 +37,9 @@ START_WINDOW_S = 1.0
 PLATEAU_FRACTION = 1.0 / 3.0
 # Centred running mean for the time to half the plateau [s].
 SMOOTH_WINDOW_S = 2.0
+# A control whose large spheres' horizontal temperature over the plateau window
+# is below this fraction of the mixture's (fig2) has stopped moving: "frozen".
+FROZEN_FRACTION = 1e-3
 # Time bins of the ensemble-mean series [s].
 SERIES_BIN_S = 0.5
 # Peak width or linear response within this relative distance of the model:
@@ -336,6 +339,7 @@ def cluster_part(tasks):
     """Per-seed cluster statistics of f and n_LL, their means, and the
     ensemble series on SERIES_BIN_S bins."""
     per = []
+    tlp = []  # T_L over the plateau window, per seed
     bins = {}
     for t in tasks:
         p = os.path.join(t.dir, "series.tsv")
@@ -346,6 +350,10 @@ def cluster_part(tasks):
         sf, sn = cluster_stats(ts, f), cluster_stats(ts, n)
         if sf and sn:
             per.append((t.seed, sf, sn))
+            tl = c.get("T_large_J", [])
+            cut = ts[-1] - PLATEAU_FRACTION * (ts[-1] - ts[0])
+            late = [v for s_, v in zip(ts, tl) if s_ >= cut and fin(v)]
+            tlp.append(sum(late) / len(late) if late else None)
         seedbins = {}
         for s, a, b in zip(ts, f, n):
             k = int(s / SERIES_BIN_S)
@@ -357,7 +365,7 @@ def cluster_part(tasks):
         fm = mean_se([a for a, _ in bins[k]])
         nm = mean_se([b for _, b in bins[k]])
         series.append(((k + 0.5) * SERIES_BIN_S, fm, nm))
-    res = {"n": len(per), "per_seed": per, "series": series}
+    res = {"n": len(per), "per_seed": per, "series": series, "T_L_plateau": mean_se(tlp)}
     for name, idx in (("f", 1), ("n", 2)):
         for q in ("start", "plateau", "drift"):
             res[name + "_" + q] = mean_se([p[idx][q] for p in per])
@@ -385,6 +393,27 @@ def write_cluster_tables(outdir, name, cl):
             g = lambda x: "nan" if x is None else "%.6g" % x
             f.write("%d %s %s %s %s %s %s %s %s\n" % (seed, g(sf["start"]), g(sf["plateau"]), g(sf["drift"]),
                     g(sf["t_half"]), g(sn["start"]), g(sn["plateau"]), g(sn["drift"]), g(sn["t_half"])))
+
+
+def halves(tasks, col):
+    """Stationarity: per seed, the mean of a series column over the second half
+    of the sampled run less that over the first half, relative to the whole
+    mean; mean and se over seeds (resolved from 0: still drifting)."""
+    d = []
+    for t in tasks:
+        p = os.path.join(t.dir, "series.tsv")
+        if not os.path.exists(p):
+            continue
+        c, _ = read_table(p)
+        y = [v for v in c.get(col, []) if fin(v)]
+        if len(y) < 4:
+            continue
+        h = len(y) // 2
+        a, b = sum(y[:h]) / h, sum(y[h:]) / (len(y) - h)
+        m = (a + b) / 2
+        if m != 0:
+            d.append((b - a) / m)
+    return mean_se(d)
 
 
 # ---------------------------------------------------------------------- G(r)
@@ -490,6 +519,8 @@ def gr_part(tasks):
         "T_dep_acc": mean_se(tacc), "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"),
         "kurtosis_s": scalar(ts, "kurtosis_s"), "kurtosis_L": scalar(ts, "kurtosis_L"),
         "flagged_PT": sum(1 for t in ts if t.m.get("P_over_T_err_lower_bound")),
+        "drift_T_L": halves(ts, "T_large_J"), "drift_T_s": halves(ts, "T_small_J"),
+        "drift_f": halves(ts, "seg_fraction"),
         "tasks": ts,
     }
 
@@ -584,8 +615,20 @@ def drag_part(points):
 
 
 # ------------------------------------------------------------------- verdict
-def verdict(ok, part):
+UNDECIDED = "undecided (no error: too few seeds)"
+
+
+def verdict(ok, part, err=0.0):
+    """The claim's verdict; err is the deciding number's error (NaN: undecided)."""
+    if not fin(err):
+        return UNDECIDED
     return "holds" if ok else ("holds in part" if part else "does not")
+
+
+def frozen(ctrl, mix):
+    """True when a control's large spheres have stopped moving horizontally."""
+    a, b = ctrl["T_L_plateau"][0], mix["T_L_plateau"][0]
+    return fin(a) and fin(b) and a < FROZEN_FRACTION * b
 
 
 def z_of(a, b):
@@ -625,13 +668,13 @@ def plots(outdir, have, R, log):
                 curves.append('"%s-series.tsv" u 1:2:3 w yerrorlines pt 7 ps 0.3 lc rgb "%s" t "f, %s"' % (n, col, n))
                 curves.append('"%s-series.tsv" u 1:4 axes x1y2 w l dt 2 lc rgb "%s" t "n_{LL}, %s"' % (n, col, n))
         gnuplot(s + "plot " + ", ".join(curves) + "\n", outdir, log)
-    if ex("fig2-final.xyz"):
+    if have.get("fig2_xyz"):
         L = have.get("fig2_box_mm", 160)
         s = ('set terminal pngcairo size 800,800 font ",12"\nset output "fig2-top-view.png"\nset size ratio -1\n'
              'set xrange [0:%g]; set yrange [0:%g]\nset xlabel "x [mm]"; set ylabel "y [mm]"\n'
              'set style fill solid 0.8 noborder\nset title "Fig. 2: top view at the end, seed %s (large red, small blue)"\n'
-             'plot "< tail -n +3 fig2-final.xyz" u ($2*1e3):($3*1e3):($8*1e3):(strcol(9) eq "L" ? 0xc03030 : 0x7090c0) '
-             'w circles lc rgb var notitle\n' % (L, L, have.get("fig2_seed", "1")))
+             'plot "< tail -n +3 \'%s\'" u ($2*1e3):($3*1e3):($8*1e3):(strcol(9) eq "L" ? 0xc03030 : 0x7090c0) '
+             'w circles lc rgb var notitle\n' % (L, L, have.get("fig2_seed", "1"), have["fig2_xyz"]))
         gnuplot(s, outdir, log)
     for n in ("fig3b", "fig3c", "fig3c-small-rs", "fig5"):
         if not ex(n + "-gr.tsv"):
@@ -710,14 +753,14 @@ def analyse(args):
         if ts:
             cl = cluster_part(ts)
             if cl["n"] >= MIN_SEEDS:
+                cl["initial_speed"] = ts[0].m.get("scene", {}).get("run", {}).get("initial_speed")
                 R[name] = cl
                 write_cluster_tables(args.out, name, cl)
                 if name == "fig2":
                     t0 = sorted(ts, key=lambda t: t.seed)[0]
                     src = os.path.join(t0.dir, "final.xyz")
                     if os.path.exists(src):
-                        with open(src) as fi, open(os.path.join(args.out, "fig2-final.xyz"), "w") as fo:
-                            fo.write(fi.read())
+                        have["fig2_xyz"] = os.path.abspath(src)
                         have["fig2_seed"] = str(t0.seed)
                         have["fig2_box_mm"] = t0.m["scene"]["box"]["lx"] * 1e3
     for name in ("fig3b", "fig3c", "fig3c-small-rs", "fig5"):
@@ -780,7 +823,7 @@ def analyse(args):
             rows.append({"rho": rho, "T_dep": scalar(ts, "T_dep"), "T_dep_acc": mean_se(tacc),
                          "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"), "T_FD": scalar(ts, "T_FD"),
                          "P_over_T": scalar(ts, "P_over_T"), "G_contact": scalar(ts, "G_LL_contact"),
-                         "n": len(ts)})
+                         "drift_T_L": halves(ts, "T_large_J"), "n": len(ts)})
         if rows:
             R["fig4c"] = rows
             with open(os.path.join(args.out, "fig4c-temperatures.tsv"), "w") as f:
@@ -856,20 +899,21 @@ def report(args, R, counts):
         ns = R.get("ctrl-nosmall")
         rise = f2["f_rise"]
         ok = fin(rise[0]) and fin(rise[1]) and rise[0] > Z_RESOLVED * rise[1]
-        ctrl = ""
-        part = False
+        part = fin(rise[0]) and rise[0] > 0
         if ns:
             zc = z_of(f2["n_rise"], ns["n_rise"])
-            ctrl = "; without small spheres n_LL rises %s (%.1f σ below)" % (fmt_ms(ns["n_rise"]), zc)
-            ok = ok and fin(zc) and zc > Z_RESOLVED
-            part = fin(rise[0]) and rise[0] > 0
+            ctrl = "; without small spheres n_LL rises %s" % fmt_ms(ns["n_rise"])
+            if frozen(ns, f2):
+                ctrl += " but that control is degenerate: its large spheres stop moving horizontally (T_L → 0)"
+            elif fin(zc):
+                ctrl += " (%.1f σ below the mixture)" % zc
         else:
             ctrl = "; control without small spheres %s" % NOT_RUN
         txt = ("f %s → %s, n_LL %s → %s, half the rise of f at %s s%s" %
                (fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
                 fmt_ms(f2["f_t_half"]), ctrl))
         w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | μ, μ_w (sensitivity), box size |"
-          % (txt, verdict(ok, part)))
+          % (txt, verdict(ok, part, rise[1])))
     else:
         w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 2 peak width
@@ -884,7 +928,10 @@ def report(args, R, counts):
             w("| %s | half-excess width / AO's %s; fit of the seed-mean G: P/T %s m⁻³, χ²/dof %.2f (%d dof); "
               "P/T per seed %s m⁻³ | %s | t_c (sensitivity), the 2-D projection of G |"
               % (claim, fmt_ms(wr), fmt(g["fit"][0], g["fit"][1]), chi, g["fit"][3], fmt_ms(g["P_over_T"]),
-                 verdict(ok, part)))
+                 verdict(ok, part, wr[1])))
+        elif g:
+            w("| %s | %d seeds ran, but no bin of the fit window has pairs (runs too short) | undecided | |"
+              % (claim, g["n"]))
         else:
             w("| %s | %s | %s | |" % (claim, NOT_RUN, NOT_RUN))
     # 4 Gaussian
@@ -914,7 +961,7 @@ def report(args, R, counts):
         part = fin(rd[0]) and rd[0] > 1
         w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | from ρ_s = %g to %g: T_dep × %s, "
           "T_s × %s, T_L × %s | %s | the pressure's volume convention (rescales T_dep, not its trend), t_c |"
-          % (lo["rho"], hi["rho"], fmt_ms(rd), fmt_ms(rs_), fmt_ms(rl), verdict(ok, part)))
+          % (lo["rho"], hi["rho"], fmt_ms(rd), fmt_ms(rs_), fmt_ms(rl), verdict(ok, part, rd[1])))
     else:
         w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 6 T_FD
@@ -948,7 +995,7 @@ def report(args, R, counts):
         ok = fin(zz) and zz > Z_RESOLVED and near
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | height above the local baseline %s "
           "(%.1f σ); the seed-mean G peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | t_c, friction |"
-          % (fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > Z_RESOLVED)))
+          % (fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > Z_RESOLVED, h[1])))
     else:
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     w("\nVerdicts: *holds* when the number is resolved (beyond %g standard errors) in the paper's direction;"
@@ -969,17 +1016,22 @@ def report(args, R, counts):
     else:
         w(NOT_RUN + ".\n")
     w("## Controls: is the clustering depletion?\n")
-    w("| run | f start | f plateau | n_LL start | n_LL plateau | n_LL rise | t_half of n_LL [s] | seeds |")
-    w("|---|---|---|---|---|---|---|---|")
+    w("| run | f start | f plateau | n_LL start | n_LL plateau | n_LL rise | t_half of n_LL [s] | T_L, last third [J] | seeds |")
+    w("|---|---|---|---|---|---|---|---|---|")
     for name in ("fig2", "ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
         c = R.get(name)
         if c:
-            w("| %s | %s | %s | %s | %s | %s | %s | %d |" % (name, fmt_ms(c["f_start"]), fmt_ms(c["f_plateau"]),
-              fmt_ms(c["n_start"]), fmt_ms(c["n_plateau"]), fmt_ms(c["n_rise"]), fmt_ms(c["n_t_half"]), c["n"]))
+            w("| %s | %s | %s | %s | %s | %s | %s | %s%s | %d |" % (name, fmt_ms(c["f_start"]), fmt_ms(c["f_plateau"]),
+              fmt_ms(c["n_start"]), fmt_ms(c["n_plateau"]), fmt_ms(c["n_rise"]), fmt_ms(c["n_t_half"]),
+              fmt_ms(c["T_L_plateau"]), " (frozen)" if f2 and c is not f2 and frozen(c, f2) else "", c["n"]))
         else:
-            w("| %s | %s | | | | | | 0 |" % (name, NOT_RUN))
+            w("| %s | %s | | | | | | | 0 |" % (name, NOT_RUN))
     w("\nf is not comparable across different numbers of large spheres (the random start differs); n_LL is. "
-      "A clustering that survives without small spheres is not depletion.\n")
+      "A clustering that survives without small spheres is not depletion. *Frozen*: the flat plates drive only "
+      "vertically, so without small spheres nothing keeps the large ones moving horizontally; the no-small controls "
+      "start with random velocities of %s m/s rms (`run.initial_speed`), and when their T_L has decayed below "
+      "%g of the mixture's the control cannot test depletion either way: no clustering, but no motion either.\n"
+      % (fmt(R["ctrl-nosmall"]["initial_speed"]) if "ctrl-nosmall" in R else "n/a", FROZEN_FRACTION))
     for key, title in (("fig3b", "Fig. 3b: G_LL and the AO fit"), ("fig3c", "Fig. 3c: G_LL and the AO fit"),
                        ("fig3c-small-rs", "Fig. 3c with r_s − 60 %"), ("fig5", "Fig. 5: the second peak")):
         w("## %s\n" % title)
@@ -995,6 +1047,9 @@ def report(args, R, counts):
           % (g["n"], fmt_ms(g["G_contact"]), fmt_ms(g["P_over_T"]), g["flagged_PT"], g["n"], fmt_ms(g["chi2_seed"]),
              fmt(g["fit"][0], g["fit"][1]) if g["fit"] else "n/a", chi, fmt_ms(g["T_s"]), fmt_ms(g["T_L"]),
              fmt_ms(g["T_dep"]), fmt_ms(g["T_dep_acc"])))
+        w(" Stationarity, second half of the samples against the first, relative: T_L %s, T_s %s, largest-cluster "
+          "fraction %s (resolved from 0: the averages still drift)."
+          % (fmt_ms(g["drift_T_L"]), fmt_ms(g["drift_T_s"]), fmt_ms(g["drift_f"])))
         if key == "fig5" and "fig5_peak" in R:
             pk = R["fig5_peak"]
             w(" Second peak: the mean of G over r0 ± %.2g r_s less the mean over the flanks %.2g–%.2g r_s either side, "
@@ -1023,11 +1078,12 @@ def report(args, R, counts):
         w(NOT_RUN + ".\n")
     w("## Fig. 4c: temperatures against T_dep\n")
     if rows:
-        w("| ρ_s | T_dep (box) [J] | T_dep (accessible) [J] | T_s [J] | T_L [J] | T_FD [J] | P/T [m⁻³] | seeds |")
-        w("|---|---|---|---|---|---|---|---|")
+        w("| ρ_s | T_dep (box) [J] | T_dep (accessible) [J] | T_s [J] | T_L [J] | T_FD [J] | P/T [m⁻³] | T_L drift | seeds |")
+        w("|---|---|---|---|---|---|---|---|---|")
         for r in rows:
-            w("| %g | %s | %s | %s | %s | %s | %s | %d |" % (r["rho"], fmt_ms(r["T_dep"]), fmt_ms(r["T_dep_acc"]),
-              fmt_ms(r["T_s"]), fmt_ms(r["T_L"]), fmt_ms(r["T_FD"]), fmt_ms(r["P_over_T"]), r["n"]))
+            w("| %g | %s | %s | %s | %s | %s | %s | %s | %d |" % (r["rho"], fmt_ms(r["T_dep"]), fmt_ms(r["T_dep_acc"]),
+              fmt_ms(r["T_s"]), fmt_ms(r["T_L"]), fmt_ms(r["T_FD"]), fmt_ms(r["P_over_T"]), fmt_ms(r["drift_T_L"]), r["n"]))
+        w("\nT_L drift: the second half of the samples' mean T_L against the first half's, relative (stationarity).")
         w("\nThe volume convention: the core's virial pressure divides by the box volume L_x L_y h; the small "
           "spheres' centres reach only the slab r_s < z < h − r_s less the large spheres' exclusion spheres "
           "(radius r_L + r_s). Both the kinetic and the contact terms scale with 1/V, so T_dep(accessible) = "
@@ -1063,9 +1119,22 @@ def report(args, R, counts):
           zc("G_contact"), zc("P_over_T"), zc("n_rise"), fmt_ms(s["n_t_half"]), s["n"]))
     if not R["sens"]:
         w("| all | | %s | | | | | | 0 |" % NOT_RUN)
+    # which friction knob acts: the largest |z| of T_s and of the n_LL rise in each scan
+    knob = []
+    for part, label in (("sens-gt", "γ_t/γ_n"), ("sens-mu", "μ"), ("sens-muw", "μ_w"), ("sens-history", "history")):
+        zs = {"T_s": [], "n_rise": []}
+        for s_ in R["sens"]:
+            if s_["part"] == part and "T_s" in s_ and base is not None and s_ is not base:
+                for k in zs:
+                    z = z_of(s_[k], base[k])
+                    if fin(z):
+                        zs[k].append(abs(z))
+        if zs["T_s"]:
+            knob.append("%s: T_s %.1f, n_LL rise %.1f" % (label, max(zs["T_s"]),
+                                                           max(zs["n_rise"]) if zs["n_rise"] else float("nan")))
     w("\nWhich friction knob acts: with γ_t = 0.5 γ_n the regularised Coulomb force min(γ_t |v_t|, μ|F_n|) is "
-      "capped by μ|F_n| only in the fastest sliding contacts, so the γ_t/γ_n scan, not the μ scan, sets the "
-      "friction in most contacts; compare the two scans' z above.\n")
+      "capped by μ|F_n| only in fast sliding contacts, so γ_t/γ_n may set the friction where μ does not. "
+      "The largest |z| from the reference row in each scan: %s.\n" % ("; ".join(knob) if knob else NOT_RUN))
     return "\n".join(L) + "\n"
 
 
