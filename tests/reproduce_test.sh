@@ -6,8 +6,9 @@
 # are 0.5/0.6/0.7 (mean 0.600, standard error 0.058) and half the rise is
 # reached at 9, 10, 11 s (mean 10, se 0.58). Seed 4 failed (its manifest
 # says so, its series plateaus at 5.0): it must not be counted. Fig. 3b has
-# no runs: its rows must say "not run". Needs the built vlayer-headless (for
-# --sweep --list) and python3.
+# no runs: its rows must say "not run". Then the analysis' numerics against
+# known values, and every repro-*.ini against --list. Needs the built
+# vlayer-headless (for --sweep --list) and python3; a few seconds.
 set -u
 cd "$(dirname "$0")/.." || exit 2
 BUILD=${BUILD:-build}
@@ -68,6 +69,39 @@ check "the claims without runs say not run" \
   sh -c "grep -c '| not run | not run |' '$T/doc.md' | awk '{ exit !(\$1 >= 5) }'"
 check "the Fig. 3b section says not run" sh -c "grep -A2 '^## Fig. 3b' '$T/doc.md' | grep -q '^not run'"
 check "the segregation row holds (a resolved rise)" sh -c "grep '^| Segregation' '$T/doc.md' | grep -q '| holds |'"
+# the analysis' numerics against known values: the chi^2 tail (exp(-x/2) for
+# 2 dof; the 5 % points of 1 and 10 dof), the AO fit of an exact AO curve,
+# the volumes of the accessible-volume convention
+python3 - >"$T/unit.log" 2>&1 <<'EOF2'
+import math, sys
+sys.dont_write_bytecode = True  # no __pycache__ in the tree
+sys.path.insert(0, "bench")
+import reproduce as r
+bad = []
+def near(what, got, want, tol):
+    if not (abs(got - want) <= tol):
+        bad.append("%s: %r, expected %r" % (what, got, want))
+near("chi2_sf(2, 2)", r.chi2_sf(2.0, 2), math.exp(-1), 1e-12)
+near("chi2_sf(3.8415, 1)", r.chi2_sf(3.841458820694124, 1), 0.05, 1e-9)
+near("chi2_sf(18.307, 10)", r.chi2_sf(18.307038053275146, 10), 0.05, 1e-9)
+rl, rs, a = 0.004, 0.0012, 4.0e7
+rr = [0.0001 * (i + 0.5) for i in range(150)]
+g = [math.exp(a * r.overlap_volume(x, rl, rs)) if x > 2 * rl else 0.0 for x in rr]
+fit = r.fit_ao(rr, g, [0.01 * max(v, 1e-9) for v in g], rl, rs)
+near("AO fit P/T of an exact AO curve", fit[0], a, 1e-6 * a)
+near("its chi2", fit[2], 0.0, 1e-12)
+near("a width against itself", r.half_width(rr, g, rl) / r.half_width(rr, r.ao_curve(rr, a, rl, rs), rl), 1.0, 1e-12)
+near("a whole sphere in a slab", r.sphere_in_slab(1.0, 0.0, -5.0, 5.0), 4 * math.pi / 3, 1e-12)
+near("half a sphere", r.sphere_in_slab(1.0, 0.0, 0.0, 5.0), 2 * math.pi / 3, 1e-12)
+sc = {"box": {"lx": 0.1, "ly": 0.1, "gap": 0.0092}, "large": {"radius": rl}, "small": {"radius": rs}}
+near("accessible volume without large spheres", r.accessible_volume(sc, 0), 0.01 * (0.0092 - 2 * rs), 1e-18)
+near("mean_se of 0.5, 0.6, 0.7", r.mean_se([0.5, 0.6, 0.7])[1], 0.1 / math.sqrt(3), 1e-12)
+print("\n".join(bad) if bad else "all near")
+sys.exit(1 if bad else 0)
+EOF2
+rc=$?
+check "the analysis' numerics: $(tail -n 3 "$T/unit.log" | tr '\n' ' ')" test "$rc" = 0
+
 # every part of the plan has its sweep file, and each is valid (--list checks
 # every key and every grid point's scene) with at least 4 seeds per point
 for p in $(python3 bench/reproduce.py --plan | cut -f1); do
