@@ -689,6 +689,18 @@ def plots(outdir, have, R, log):
                    '"" u ($1/%g):4 w l lw 2 lc rgb "red" t "exp(V_{ov} P/T)"\n'
                    % (n, n, (2 * rl + 2 * rs) / (2 * rl), (2 * rl + 2 * rs) / (2 * rl), n, 2 * rl, 2 * rl))
         gnuplot(s, outdir, log)
+    for n in ("fig3c", "fig3c-small-rs"):  # the paper's Fig. 3c: ln G against V_ov, a line through 0
+        g = R.get(n)
+        if not (g and g["fit"] and ex(n + "-gr.tsv")):
+            continue
+        s = PNG + ('set output "%s-logG.png"\nRL = %.17g; RS = %.17g; R = RL + RS; a = %.17g\n'
+                   'vov(r) = (r < 2*R) ? 4*pi/3*R**3*(1 - 3*r/(4*R) + r**3/(16*R**3)) : 0\n'
+                   'set xlabel "V_{ov}(r) [mm^3]"; set ylabel "ln G_{LL}(r)"; set key top left\n'
+                   'set title "%s: ln G_{LL} against the overlap volume, 2r_L < r < 2r_L + 2r_s"\n'
+                   'plot "%s-gr.tsv" u ($1 > 2*RL && $1 < 2*RL + 2*RS && $2 > 0 ? vov($1)*1e9 : 1/0):(log($2)):($3/$2) '
+                   'w yerrorbars pt 7 lc rgb "black" t "vlayer, mean over seeds", x*1e-9*a w l lw 2 lc rgb "red" '
+                   't sprintf("P/T = %%.3g m^{-3}", a)\n' % (n, g["rl"], g["rs"], g["fit"][0], n, n))
+        gnuplot(s, outdir, log)
     if ex("fig4a-vdist.tsv"):
         s = PNG + ('set output "fig4a-vdist.png"\nset logscale y; set yrange [1e-5:1]; set xrange [-5:5]\n'
                    'set xlabel "v / v_0"; set ylabel "P(v / v_0)"\nset title "Fig. 4a: horizontal velocity distributions"\n'
@@ -1055,6 +1067,8 @@ def report(args, R, counts):
             w(" Second peak: the mean of G over r0 ± %.2g r_s less the mean over the flanks %.2g–%.2g r_s either side, "
               "per seed: %s." % (PEAK_HALF_RS, FLANK_IN_RS, FLANK_OUT_RS, fmt_ms(pk["height"])))
         w("\n![%s](%s/%s-gr.png)\n" % (key, rel, key))
+        if key in ("fig3c", "fig3c-small-rs") and g["fit"]:
+            w("![%s ln G](%s/%s-logG.png)\n" % (key, rel, key))
         if key == "fig3c":
             w("### Fig. 4a: velocity distributions (the fig3c runs, as in the paper)\n")
             w("Kurtosis of v_x, v_y: small %s, large %s (3 for a Gaussian). `fig4a-vdist.tsv`.\n"
