@@ -74,9 +74,15 @@ PARTS = [
     ("sens-mu", "sensitivity: mu", 2.0, 0.0),
     ("sens-muw", "sensitivity: mu_w", 2.0, 0.0),
 ]
+# The sensitivity scans' reference point (default.ini's own values), as
+# `--list` names it in each scan that holds it.
+REFERENCE_POINTS = [("sens-gt", "contact.tangential_damping=0.5"), ("sens-mu", "contact.friction=0.2"),
+                    ("sens-muw", "contact.friction_wall=0.2"), ("sens-dt", "run.steps_per_contact=10"),
+                    ("sens-tc", "contact.contact_time=100 us")]
 QUICK_SEEDS = 2  # seeds per point in quick mode (the first of each sweep's list)
 
 NOT_RUN = "not run"
+NUMERICS = {}  # (t_c, dt) of the complete runs -> the parts that ran with them
 
 
 # ------------------------------------------------------------------ helpers
@@ -749,9 +755,17 @@ def analyse(args):
         dur = qdur if quick else sweep_duration(sweep)
         tasks = list_tasks(args.headless, sweep, out, dur, quick)
         P[name] = points_of(tasks)
+        for t in tasks:
+            if t.status == "done":
+                tc = t.m.get("scene", {}).get("contact", {}).get("contact_time")
+                key = ("t_c = %g µs" % (tc * 1e6) if fin(tc) else "k_n given", "dt = %g µs" % (t.m["dt"] * 1e6))
+                NUMERICS.setdefault(key, [])
+                if name not in NUMERICS[key]:
+                    NUMERICS[key].append(name)
         counts[name] = (sum(1 for t in tasks if t.status == "done"), len(tasks),
                         sum(1 for t in tasks if t.status == "failed"),
-                        sum(t.m.get("wall_s") or 0 for t in tasks if t.status == "done"))
+                        sum(t.m.get("wall_s") or 0 for t in tasks if t.status == "done"),
+                        len({t.seed for t in tasks}))
 
     def pt(name, point="-"):
         ts = P.get(name, {}).get(point, [])
@@ -888,11 +902,10 @@ def report(args, R, counts):
     w("a row whose runs are missing says \"%s\". Tables: `%s/*.tsv`.\n" % (NOT_RUN, rel))
     w("| | |\n|---|---|")
     w("| build | %s |" % (args.commit or "unknown"))
-    w("| numerics | t_c = 100 µs, dt = t_c/10 = 10 µs, skin 0.8 mm (the figure presets have t_c = 50 µs, dt = t_c/50; "
-      "the sensitivity rows below test the coarsening); Fig. 3c with r_s − 60 %: t_c = 50 µs |")
-    w("| seeds | %s |" % ("2 per point (quick mode)" if args.quick else
-                          "8 per point for the figures and the no-small / large-only controls; 4 for the frictionless "
-                          "control and the sensitivity rows"))
+    w("| numerics | the study's: t_c = 100 µs, dt = t_c/10 = 10 µs, skin 0.8 mm (the figure presets have t_c = 50 µs, "
+      "dt = t_c/50; the sensitivity rows below test the coarsening); Fig. 3c with r_s − 60 %%: t_c = 50 µs. In the "
+      "runs found: %s |" % ("; ".join("%s, %s: %s" % (k[0], k[1], ", ".join(v)) for k, v in NUMERICS.items()) or "none"))
+    w("| seeds per point | %s |" % ", ".join("%s %d" % (k, v[4]) for k, v in counts.items()))
     w("| errors | ± is the standard error of the mean over seeds (sample sd / √n); the peak width and the fit of "
       "the seed-mean G_LL use a jackknife over seeds and the bins' seed errors |")
     w("| wall time of the run | %s |" % ("%.0f s (this invocation of make reproduce, JOBS=%s)" % (args.wall_s, args.jobs)
@@ -1115,10 +1128,12 @@ def report(args, R, counts):
       "less its start, the clustering measure; t_half its time to half the rise.\n")
     w("| scan | value | T_s [J] | T_L [J] | G_LL contact | P/T [m⁻³] | n_LL rise | t_half [s] | seeds |")
     w("|---|---|---|---|---|---|---|---|---|")
+    # the reference row: the same scene appears in several scans (same bits); the first found
     base = None
-    for s in R["sens"]:
-        if s["part"] == "sens-gt" and s["point"].endswith("=0.5") and "T_s" in s:
-            base = s
+    for part, point in REFERENCE_POINTS:
+        for s in R["sens"]:
+            if base is None and s["part"] == part and s["point"] == point and "T_s" in s:
+                base = s
     for s in R["sens"]:
         if "T_s" not in s:
             w("| %s | %s | %s | | | | | | %d |" % (s["part"], s["point"], NOT_RUN, s["n"]))
