@@ -89,11 +89,13 @@ for p in $PARTS; do
   [ -f "$R/$p/summary.tsv" ] && cp "$R/$p/summary.tsv" "$TABLES/$p-summary.tsv"
 done
 t1=$(date +%s)
+wall=$((t1 - t0))
+[ "${REPRO_ANALYSE_ONLY:-0}" = 1 ] && wall=0 # no runs made: the report says n/a
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
 [ -n "$(git status --porcelain -- core headless front bench presets 2>/dev/null)" ] && commit="$commit (with local changes)"
 python3 bench/reproduce.py $QFLAG --headless "$H" --runs "$R" --out "$TABLES" --doc "$DOC" \
-  --wall-s $((t1 - t0)) --jobs "$JOBS" --commit "$commit" --parts "$PARTS"
-echo "reproduce: $DOC, tables and plots in $TABLES/ ($((t1 - t0)) s of runs)"
+  --wall-s "$wall" --jobs "$JOBS" --commit "$commit" --parts "$PARTS"
+echo "reproduce: $DOC, tables and plots in $TABLES/ ($wall s of runs)"
 if [ -n "$failed" ]; then
   echo "reproduce: tasks failed in:$failed (logs in $LOGS/; their rows say not run)" >&2
   exit 1
