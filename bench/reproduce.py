@@ -1073,7 +1073,7 @@ def report(args, R, counts):
              fmt(g["fit"][0], g["fit"][1]) if g["fit"] else "n/a", chi, fmt_ms(g["T_s"]), fmt_ms(g["T_L"]),
              fmt_ms(g["T_dep"]), fmt_ms(g["T_dep_acc"])))
         w(" Stationarity, second half of the samples against the first, relative: T_L %s, T_s %s, largest-cluster "
-          "fraction %s (resolved from 0: the averages still drift)."
+          "fraction %s (a value resolved from 0 means the averages still drift)."
           % (fmt_ms(g["drift_T_L"]), fmt_ms(g["drift_T_s"]), fmt_ms(g["drift_f"])))
         if key == "fig5" and "fig5_peak" in R:
             pk = R["fig5_peak"]
