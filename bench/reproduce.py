@@ -493,14 +493,27 @@ def gr_part(tasks):
     r = grs[0][1]["r_m"]
     rl, rs = grs[0][2]["r_L"], grs[0][2]["r_s"]
     nb = len(r)
-    G = [mean_se([g[1]["G_LL"][i] for g in grs]) for i in range(nb)]
+
+    def seed_mean(sub):
+        """Per bin: the mean over the seeds and its error, the larger of the
+        seed scatter's and that of the runs' own errors (few seeds can give a
+        bin a scatter near 0 by chance, and the fit would then follow it)."""
+        out = []
+        for i in range(nb):
+            m, se, n = mean_se([g[1]["G_LL"][i] for g in sub])
+            own = [g[1]["G_LL_err"][i] for g in sub if "G_LL_err" in g[1] and fin(g[1]["G_LL_err"][i])]
+            own_se = math.sqrt(sum(e * e for e in own)) / len(own) if own else float("nan")
+            e = max(x for x in (se, own_se) if fin(x)) if (fin(se) or fin(own_se)) else float("nan")
+            out.append((m, e, n))
+        return out
+    G = seed_mean(grs)
     gm = [x[0] for x in G]
     ge = [x[1] for x in G]
     fit = fit_ao(r, gm, ge, rl, rs)
 
     def width_ratio(excl):
         sub = [g for i, g in enumerate(grs) if i != excl]
-        m = [mean_se([g[1]["G_LL"][i] for g in sub]) for i in range(nb)]
+        m = seed_mean(sub)
         f = fit_ao(r, [x[0] for x in m], [x[1] for x in m], rl, rs)
         if not f:
             return None
@@ -534,7 +547,8 @@ def gr_part(tasks):
 def write_gr_table(outdir, name, g):
     a = g["fit"][0] if g["fit"] else float("nan")
     with open(os.path.join(outdir, name + "-gr.tsv"), "w") as f:
-        f.write("# %s: G_LL(r), mean and standard error over %d seeds; AO fit exp(V_ov P/T) of the mean\n"
+        f.write("# %s: G_LL(r), mean over %d seeds and its error (the larger of the seed scatter's and the runs' own);\n"
+                "# AO fit exp(V_ov P/T) of the mean\n"
                 "# P/T %.6g 1/m^3, r_L %.6g m, r_s %.6g m\n" % (name, g["n"], a, g["rl"], g["rs"]))
         f.write("# r_m G_LL G_LL_se G_AO\n")
         ao = ao_curve(g["r"], a, g["rl"], g["rs"]) if g["fit"] else [float("nan")] * len(g["r"])
@@ -708,14 +722,14 @@ def plots(outdir, have, R, log):
                    't sprintf("P/T = %%.3g m^{-3}", a)\n' % (n, g["rl"], g["rs"], g["fit"][0], n, n))
         gnuplot(s, outdir, log)
     if ex("fig4a-vdist.tsv"):
-        s = PNG + ('set output "fig4a-vdist.png"\nset logscale y; set yrange [1e-5:1]; set xrange [-5:5]\n'
+        s = PNG + ('set output "fig4a-vdist.png"\nset logscale y; set format y "10^{%L}"; set yrange [1e-5:1]; set xrange [-5:5]\n'
                    'set xlabel "v / v_0"; set ylabel "P(v / v_0)"\nset title "Fig. 4a: horizontal velocity distributions"\n'
                    'plot "fig4a-vdist.tsv" u 1:($2>0?$2:1/0):3 w yerrorbars pt 9 lc rgb "red" t "large", '
                    '"" u 1:($4>0?$4:1/0):5 w yerrorbars pt 5 ps 0.6 lc rgb "black" t "small", '
                    '"" u 1:6 w l lc rgb "blue" t "Gaussian"\n')
         gnuplot(s, outdir, log)
     if ex("fig4b-msd.tsv"):
-        s = PNG + ('set output "fig4b-msd-drift.png"\nset logscale xy\nset xlabel "t [s]"\n'
+        s = PNG + ('set output "fig4b-msd-drift.png"\nset logscale xy; set format y "10^{%L}"\nset xlabel "t [s]"\n'
                    'set ylabel "<x^2> [m^2] (F = 0), <x> [m] (F > 0)"\nset key top left\n'
                    'set title "Fig. 4b: MSD of the unforced sphere and drift under F, mean over seeds"\n'
                    'plot "fig4b-msd.tsv" u 1:2 w lp pt 7 ps 0.5 lc rgb "black" t "<x^2>, F = 0"')
@@ -907,7 +921,8 @@ def report(args, R, counts):
       "runs found: %s |" % ("; ".join("%s, %s: %s" % (k[0], k[1], ", ".join(v)) for k, v in NUMERICS.items()) or "none"))
     w("| seeds per point | %s |" % ", ".join("%s %d" % (k, v[4]) for k, v in counts.items()))
     w("| errors | ± is the standard error of the mean over seeds (sample sd / √n); the peak width and the fit of "
-      "the seed-mean G_LL use a jackknife over seeds and the bins' seed errors |")
+      "the seed-mean G_LL use a jackknife over seeds; a bin's error is the larger of its seed scatter's and its "
+      "runs' own (docs/errors.md) |")
     w("| wall time of the run | %s |" % ("%.0f s (this invocation of make reproduce, JOBS=%s)" % (args.wall_s, args.jobs)
                                         if args.wall_s else "n/a"))
     w("| the tasks' own wall times, summed | %.0f s (manifest.json `wall_s`: one thread each; of the last "
@@ -1066,7 +1081,7 @@ def report(args, R, counts):
             continue
         chi = "%.2f (%d dof)" % (g["fit"][2] / g["fit"][3], g["fit"][3]) if g["fit"] and g["fit"][3] else "n/a"
         w("%d seeds. G_LL at contact %s; P/T per seed %s m⁻³ (%d of %d seeds flag their own error a lower bound), "
-          "the runs' own χ²/dof %s; fit of the seed-mean G_LL with the seed errors: P/T %s m⁻³, χ²/dof %s (the bins of "
+          "the runs' own χ²/dof %s; fit of the seed-mean G_LL with the bins' errors: P/T %s m⁻³, χ²/dof %s (the bins of "
           "one seed move together, so this χ² still counts correlated bins as independent). T_s %s J, T_L %s J; "
           "T_dep = P_small/(P/T) %s J with the box volume, %s J with the volume the small spheres' centres can reach."
           % (g["n"], fmt_ms(g["G_contact"]), fmt_ms(g["P_over_T"]), g["flagged_PT"], g["n"], fmt_ms(g["chi2_seed"]),
