@@ -521,7 +521,19 @@ def gr_part(tasks):
         wa = half_width(r, ao_curve(r, f[0], rl, rs), rl)
         return ws / wa if ws and wa else None
 
+    def fit_pt(excl):
+        sub = [g for i, g in enumerate(grs) if i != excl]
+        m = seed_mean(sub)
+        f = fit_ao(r, [x[0] for x in m], [x[1] for x in m], rl, rs)
+        return f[0] if f else None
+
     wr = jackknife(width_ratio, len(grs))
+    # The fit's own error takes the bins as independent; the bins of one seed
+    # move together (a cluster raises all of them), so the error of P/T of the
+    # seed-mean G comes from the seeds: a jackknife, as for the width.
+    pt_jk = jackknife(fit_pt, len(grs))
+    if fit:
+        fit = (fit[0], pt_jk[1], fit[2], fit[3], fit[1])  # (P/T, its seed error, chi2, dof, fit's own error)
     ws = half_width(r, gm, rl)
     wa = half_width(r, ao_curve(r, fit[0], rl, rs), rl) if fit else None
     ts = [t for t, _, _ in grs]
@@ -643,6 +655,22 @@ def verdict(ok, part, err=0.0):
     if not fin(err):
         return UNDECIDED
     return "holds" if ok else ("holds in part" if part else "does not")
+
+
+def verdict_within(dev, err, tol):
+    """The verdict on 'the number is within tol of the model', dev its distance
+    from the model: holds when the whole +- Z_RESOLVED err interval lies within
+    tol, does not when it lies wholly beyond, holds in part when the value is
+    within tol but its interval is not, undecided otherwise (or without an
+    error). Consistency with a large error is not agreement."""
+    if not (fin(dev) and fin(err)):
+        return UNDECIDED
+    d = abs(dev)
+    if d + Z_RESOLVED * err <= tol:
+        return "holds"
+    if d - Z_RESOLVED * err > tol:
+        return "does not"
+    return "holds in part" if d <= tol else "undecided (the error spans the tolerance)"
 
 
 def frozen(ctrl, mix):
@@ -920,7 +948,7 @@ def report(args, R, counts):
       "dt = t_c/50; the sensitivity rows below test the coarsening); Fig. 3c with r_s − 60 %%: t_c = 50 µs. In the "
       "runs found: %s |" % ("; ".join("%s, %s: %s" % (k[0], k[1], ", ".join(v)) for k, v in NUMERICS.items()) or "none"))
     w("| seeds per point | %s |" % ", ".join("%s %d" % (k, v[4]) for k, v in counts.items()))
-    w("| errors | ± is the standard error of the mean over seeds (sample sd / √n); the peak width and the fit of "
+    w("| errors | ± is the standard error of the mean over seeds (sample sd / √n); the peak width and P/T of the fit of "
       "the seed-mean G_LL use a jackknife over seeds; a bin's error is the larger of its seed scatter's and its "
       "runs' own (docs/errors.md) |")
     w("| wall time of the run | %s |" % ("%.0f s (this invocation of make reproduce, JOBS=%s)" % (args.wall_s, args.jobs)
@@ -963,12 +991,10 @@ def report(args, R, counts):
         if g and g["fit"]:
             wr = g["width_ratio"]
             chi = g["fit"][2] / g["fit"][3] if g["fit"][3] > 0 else float("nan")
-            ok = fin(wr[0]) and fin(wr[1]) and abs(wr[0] - 1) <= Z_RESOLVED * wr[1]
-            part = fin(wr[0]) and abs(wr[0] - 1) <= PART_TOLERANCE
             w("| %s | half-excess width / AO's %s; fit of the seed-mean G: P/T %s m⁻³, χ²/dof %.2f (%d dof); "
               "P/T per seed %s m⁻³ | %s | t_c (sensitivity), the 2-D projection of G |"
               % (claim, fmt_ms(wr), fmt(g["fit"][0], g["fit"][1]), chi, g["fit"][3], fmt_ms(g["P_over_T"]),
-                 verdict(ok, part, wr[1])))
+                 verdict_within(wr[0] - 1, wr[1], PART_TOLERANCE)))
         elif g:
             w("| %s | %d seeds ran, but no bin of the fit window has pairs (runs too short) | undecided | |"
               % (claim, g["n"]))
@@ -979,10 +1005,12 @@ def report(args, R, counts):
     if g and fin(g["kurtosis_s"][0]):
         ks, kl = g["kurtosis_s"], g["kurtosis_L"]
         dev_s = abs(ks[0] - 3)
-        ok = dev_s < GAUSS_KURTOSIS_TOL and (not fin(kl[0]) or dev_s < abs(kl[0] - 3))
+        v = verdict_within(ks[0] - 3, ks[1], GAUSS_KURTOSIS_TOL)
+        if v == "holds" and fin(kl[0]) and dev_s >= abs(kl[0] - 3):
+            v = "holds in part"  # the small spheres not closer to Gaussian than the large ones
         w("| Small spheres' horizontal velocities Gaussian over the whole range, large ones near the centre (Fig. 4a) "
           "| kurtosis small %s, large %s (Gaussian 3) | %s | e, μ (not scanned here) |"
-          % (fmt_ms(ks), fmt_ms(kl), verdict(ok, dev_s < 2 * GAUSS_KURTOSIS_TOL)))
+          % (fmt_ms(ks), fmt_ms(kl), v))
     else:
         w("| Small spheres' horizontal velocities Gaussian (Fig. 4a) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 5 T_dep rising
@@ -1081,11 +1109,14 @@ def report(args, R, counts):
             continue
         chi = "%.2f (%d dof)" % (g["fit"][2] / g["fit"][3], g["fit"][3]) if g["fit"] and g["fit"][3] else "n/a"
         w("%d seeds. G_LL at contact %s; P/T per seed %s m⁻³ (%d of %d seeds flag their own error a lower bound), "
-          "the runs' own χ²/dof %s; fit of the seed-mean G_LL with the bins' errors: P/T %s m⁻³, χ²/dof %s (the bins of "
-          "one seed move together, so this χ² still counts correlated bins as independent). T_s %s J, T_L %s J; "
+          "the runs' own χ²/dof %s; fit of the seed-mean G_LL weighted by the bins' errors: P/T %s m⁻³ (± from a jackknife "
+          "over seeds; the fit's own error, which takes the bins as independent, is %s), χ²/dof %s (the bins of "
+          "one seed move together, so this χ² still counts correlated bins as independent: a χ²/dof below 1 is "
+          "expected then and is not a test of the AO shape). T_s %s J, T_L %s J; "
           "T_dep = P_small/(P/T) %s J with the box volume, %s J with the volume the small spheres' centres can reach."
           % (g["n"], fmt_ms(g["G_contact"]), fmt_ms(g["P_over_T"]), g["flagged_PT"], g["n"], fmt_ms(g["chi2_seed"]),
-             fmt(g["fit"][0], g["fit"][1]) if g["fit"] else "n/a", chi, fmt_ms(g["T_s"]), fmt_ms(g["T_L"]),
+             fmt(g["fit"][0], g["fit"][1]) if g["fit"] else "n/a", fmt(g["fit"][4]) if g["fit"] else "n/a", chi,
+             fmt_ms(g["T_s"]), fmt_ms(g["T_L"]),
              fmt_ms(g["T_dep"]), fmt_ms(g["T_dep_acc"])))
         w(" Stationarity, second half of the samples against the first, relative: T_L %s, T_s %s, largest-cluster "
           "fraction %s (a value resolved from 0 means the averages still drift)."

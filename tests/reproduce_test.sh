@@ -96,6 +96,37 @@ near("half a sphere", r.sphere_in_slab(1.0, 0.0, 0.0, 5.0), 2 * math.pi / 3, 1e-
 sc = {"box": {"lx": 0.1, "ly": 0.1, "gap": 0.0092}, "large": {"radius": rl}, "small": {"radius": rs}}
 near("accessible volume without large spheres", r.accessible_volume(sc, 0), 0.01 * (0.0092 - 2 * rs), 1e-18)
 near("mean_se of 0.5, 0.6, 0.7", r.mean_se([0.5, 0.6, 0.7])[1], 0.1 / math.sqrt(3), 1e-12)
+# a claim "within tol of the model" holds only when its error can tell:
+# consistent with a large error is not agreement
+if r.verdict_within(0.0, 0.3, 0.2) == "holds":
+    bad.append("verdict_within(0 +- 0.3, tol 0.2) holds: a large error must not make agreement")
+if r.verdict_within(0.02, 0.02, 0.2) != "holds":
+    bad.append("verdict_within(0.02 +- 0.02, tol 0.2) should hold")
+if r.verdict_within(0.5, 0.05, 0.2) != "does not":
+    bad.append("verdict_within(0.5 +- 0.05, tol 0.2) should say does not")
+# the error of P/T of the seed-mean G_LL comes from the seeds: 6 seeds each an
+# exact AO curve of P/T a (1 + 0.1 k), k = -1.5 ... 1.5, with tiny per-bin
+# errors. The bins of one seed move together, so the fit's own error (bins as
+# independent) is ~5x too small; the seed scatter of a is 1.83e6 /m^3.
+import json, os, tempfile
+td = tempfile.mkdtemp()
+ks = [-1.5, -0.9, -0.3, 0.3, 0.9, 1.5]
+tasks = []
+for i, k in enumerate(ks):
+    d = os.path.join(td, "s%d" % i)
+    os.makedirs(d)
+    ai = a * (1 + 0.1 * k)
+    with open(os.path.join(d, "gr.tsv"), "w") as f:
+        f.write("# synthetic\n# samples 1, bin 0.0001 m, r_L %.17g m, r_s %.17g m\n# r_m G_LL G_LL_err\n" % (rl, rs))
+        for x in rr:
+            gx = math.exp(ai * r.overlap_volume(x, rl, rs)) if x > 2 * rl else 0.0
+            f.write("%.10g %.10g %.10g\n" % (x, gx, 1e-3 * gx))
+    t = r.Task("-", i + 1, d)
+    t.m = {"scene": sc, "n_large": 1, "T_dep": None}
+    tasks.append(t)
+sd_a = math.sqrt(sum((a * 0.1 * k) ** 2 for k in ks) / (len(ks) - 1))
+gp = r.gr_part(tasks)
+near("P/T of the seed-mean G_LL: its error from the seeds", gp["fit"][1], sd_a / math.sqrt(len(ks)), 0.2 * sd_a / math.sqrt(len(ks)))
 print("\n".join(bad) if bad else "all near")
 sys.exit(1 if bad else 0)
 EOF2
