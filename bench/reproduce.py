@@ -673,6 +673,12 @@ def verdict_within(dev, err, tol):
     return "holds in part" if d <= tol else "undecided (the error spans the tolerance)"
 
 
+def seeds_of(counts, name, n):
+    """'n of N seeds' of a part's point, and ', partial' when seeds are missing."""
+    N = counts.get(name, (0, 0, 0, 0, 0))[4]
+    return "%d of %d seeds%s" % (n, N, ", partial" if n < N else "")
+
+
 def frozen(ctrl, mix):
     """True when a control's large spheres have stopped moving horizontally."""
     a, b = ctrl["T_L_plateau"][0], mix["T_L_plateau"][0]
@@ -807,7 +813,7 @@ def analyse(args):
         counts[name] = (sum(1 for t in tasks if t.status == "done"), len(tasks),
                         sum(1 for t in tasks if t.status == "failed"),
                         sum(t.m.get("wall_s") or 0 for t in tasks if t.status == "done"),
-                        len({t.seed for t in tasks}))
+                        len({t.seed for t in tasks}), len({t.point for t in tasks}))
 
     def pt(name, point="-"):
         ts = P.get(name, {}).get(point, [])
@@ -893,6 +899,7 @@ def analyse(args):
                          "P_over_T": scalar(ts, "P_over_T"), "G_contact": scalar(ts, "G_LL_contact"),
                          "drift_T_L": halves(ts, "T_large_J"), "n": len(ts)})
         if rows:
+            rows.sort(key=lambda r: r["rho"])
             R["fig4c"] = rows
             with open(os.path.join(args.out, "fig4c-temperatures.tsv"), "w") as f:
                 f.write("# Fig. 4c: temperatures [J] against rho_s, mean and se over seeds; T_dep with the box volume\n"
@@ -977,8 +984,8 @@ def report(args, R, counts):
                 ctrl += " (%.1f σ below the mixture)" % zc
         else:
             ctrl = "; control without small spheres %s" % NOT_RUN
-        txt = ("f %s → %s, n_LL %s → %s, half the rise of f at %s s%s" %
-               (fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
+        txt = ("%s: f %s → %s, n_LL %s → %s, half the rise of f at %s s%s" %
+               (seeds_of(counts, "fig2", f2["n"]), fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
                 fmt_ms(f2["f_t_half"]), ctrl))
         w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | μ, μ_w (sensitivity), box size |"
           % (txt, verdict(ok, part, rise[1])))
@@ -991,9 +998,9 @@ def report(args, R, counts):
         if g and g["fit"]:
             wr = g["width_ratio"]
             chi = g["fit"][2] / g["fit"][3] if g["fit"][3] > 0 else float("nan")
-            w("| %s | half-excess width / AO's %s; fit of the seed-mean G: P/T %s m⁻³, χ²/dof %.2f (%d dof); "
+            w("| %s | %s: half-excess width / AO's %s; fit of the seed-mean G: P/T %s m⁻³, χ²/dof %.2f (%d dof); "
               "P/T per seed %s m⁻³ | %s | t_c (sensitivity), the 2-D projection of G |"
-              % (claim, fmt_ms(wr), fmt(g["fit"][0], g["fit"][1]), chi, g["fit"][3], fmt_ms(g["P_over_T"]),
+              % (claim, seeds_of(counts, key, g["n"]), fmt_ms(wr), fmt(g["fit"][0], g["fit"][1]), chi, g["fit"][3], fmt_ms(g["P_over_T"]),
                  verdict_within(wr[0] - 1, wr[1], PART_TOLERANCE)))
         elif g:
             w("| %s | %d seeds ran, but no bin of the fit window has pairs (runs too short) | undecided | |"
@@ -1009,8 +1016,8 @@ def report(args, R, counts):
         if v == "holds" and fin(kl[0]) and dev_s >= abs(kl[0] - 3):
             v = "holds in part"  # the small spheres not closer to Gaussian than the large ones
         w("| Small spheres' horizontal velocities Gaussian over the whole range, large ones near the centre (Fig. 4a) "
-          "| kurtosis small %s, large %s (Gaussian 3) | %s | e, μ (not scanned here) |"
-          % (fmt_ms(ks), fmt_ms(kl), v))
+          "| %s: kurtosis small %s, large %s (Gaussian 3) | %s | e, μ (not scanned here) |"
+          % (seeds_of(counts, "fig3c", g["n"]), fmt_ms(ks), fmt_ms(kl), v))
     else:
         w("| Small spheres' horizontal velocities Gaussian (Fig. 4a) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 5 T_dep rising
@@ -1025,33 +1032,39 @@ def report(args, R, counts):
             r = b[0] / a[0]
             return (r, abs(r) * math.sqrt((a[1] / a[0]) ** 2 + (b[1] / b[0]) ** 2))
         rd, rs_, rl = ratio("T_dep"), ratio("T_s"), ratio("T_L")
-        ok = fin(rd[0]) and fin(rd[1]) and rd[0] - 1 > Z_RESOLVED * rd[1] and rd[0] > rs_[0] and rd[0] > rl[0]
+        # holds: T_dep's rise resolved, and resolved beyond both granular temperatures' changes
+        beyond = [z_of(rd, x) for x in (rs_, rl)]
+        ok = (fin(rd[0]) and fin(rd[1]) and rd[0] - 1 > Z_RESOLVED * rd[1]
+              and all(fin(z) and z > Z_RESOLVED for z in beyond))
         part = fin(rd[0]) and rd[0] > 1
-        w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | from ρ_s = %g to %g: T_dep × %s, "
-          "T_s × %s, T_L × %s | %s | the pressure's volume convention (rescales T_dep, not its trend), t_c |"
-          % (lo["rho"], hi["rho"], fmt_ms(rd), fmt_ms(rs_), fmt_ms(rl), verdict(ok, part, rd[1])))
+        npts = counts.get("fig4c", (0,) * 6)[5]
+        w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | %d of %d densities, %s seeds each: "
+          "from ρ_s = %g to %g: T_dep × %s, T_s × %s, T_L × %s | %s | the pressure's volume convention (a constant "
+          "factor at fixed ρ_L: rescales T_dep, not its trend), t_c, the virial pressure of the whole box |"
+          % (len(rows), npts, "/".join(str(r["n"]) for r in rows), lo["rho"], hi["rho"], fmt_ms(rd), fmt_ms(rs_),
+             fmt_ms(rl), verdict(ok, part, rd[1])))
     else:
         w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 6 T_FD
     d = R.get("fig4b")
     if rows and d:
-        closest, differs = 0, 0
+        closest, differs, n = 0, 0, 0
         for r in rows:
             tfd = r["T_FD"][0]
             if not fin(tfd):
                 continue
+            n += 1
             dists = {k: abs(tfd - r[k][0]) for k in ("T_s", "T_L", "T_dep") if fin(r[k][0])}
             if dists and min(dists, key=dists.get) == "T_L":
                 closest += 1
             if abs(z_of(r["T_FD"], r["T_dep"])) > Z_RESOLVED:
                 differs += 1
-        n = len(rows)
-        ok = closest == n and differs == n
+        ok = n > 0 and closest == n and differs == n
         w("| T_FD = D F / v_term differs from T_dep and is closest to T_L (Fig. 4b, 4c) | T_FD closest to T_L at %d "
           "of %d densities, resolved from T_dep at %d of %d; single tracer (ρ_s 0.096): T_FD %s J (D of the unforced "
-          "sphere, k_drag from the fit), T_L %s J, T_s %s J | %s | the drag's linear response (Fig. 4b row), t_c |"
+          "sphere, k_drag from the fit), T_L %s J, T_s %s J | %s | the drag's linear response (the χ² of v_term ∝ F in the Fig. 4b section), t_c |"
           % (closest, n, differs, n, fmt_ms(d["T_FD_fit"]), fmt_ms(d["T_L0"]) if d["T_L0"] else "n/a",
-             fmt_ms(d["T_s0"]) if d["T_s0"] else "n/a", verdict(ok, closest > n / 2 or differs > n / 2)))
+             fmt_ms(d["T_s0"]) if d["T_s0"] else "n/a", verdict(ok, closest > n / 2 or differs > n / 2) if n else UNDECIDED))
     else:
         w("| T_FD differs from T_dep and is closest to T_L (Fig. 4b, 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 7 second peak
@@ -1061,9 +1074,9 @@ def report(args, R, counts):
         zz = h[0] / h[1] if fin(h[1]) and h[1] > 0 else float("nan")
         near = abs(pk["r_peak"] - pk["r0"]) <= PEAK_HALF_RS * R["fig5"]["rs"]
         ok = fin(zz) and zz > Z_RESOLVED and near
-        w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | height above the local baseline %s "
+        w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s: height above the local baseline %s "
           "(%.1f σ); the seed-mean G peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | t_c, friction |"
-          % (fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > Z_RESOLVED, h[1])))
+          % (seeds_of(counts, "fig5", R["fig5"]["n"]), fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > Z_RESOLVED, h[1])))
     else:
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     w("\nVerdicts: *holds* when the number is resolved (beyond %g standard errors) in the paper's direction;"

@@ -65,6 +65,8 @@ check "seed 3: plateau 0.7, half the rise at 11 s" per_seed 3 0.7 11
 check "the failed seed 4 is left out" sh -c "! awk '!/^#/ && \$1 == 4' '$T/out/fig2-seeds.tsv' | grep -q ."
 check "the claim row gives the mean plateau 0.600 ± 0.058 over 3 seeds" grep -q "→ 0.600 ± 0.058, n_LL" "$T/doc.md"
 check "the time to half the rise is 10.00-10.05 ± 0.58 s" grep -q "half the rise of f at 10\.0[0-5] ± 0\.58 s" "$T/doc.md"
+check "the claim row says it had 3 of the sweep's 4 seeds (partial)" \
+  sh -c "grep '^| Segregation' '$T/doc.md' | grep -q '3 of 4 seeds, partial'"
 check "the claims without runs say not run" \
   sh -c "grep -c '| not run | not run |' '$T/doc.md' | awk '{ exit !(\$1 >= 5) }'"
 check "the Fig. 3b section says not run" sh -c "grep -A2 '^## Fig. 3b' '$T/doc.md' | grep -q '^not run'"
