@@ -383,6 +383,22 @@ def cluster_part(tasks):
     return res
 
 
+def cluster_caveats(cl, q):
+    """What limits the plateau and t_half of series q ("f" or "n_LL" as "n"):
+    a drift of the plateau window resolved above 0 over the seeds (the runs
+    have not plateaued: plateau and t_half are then lower bounds), and the
+    seeds that never rose (no t_half; the mean is over the others)."""
+    out = []
+    d = cl[q + "_drift"]
+    if fin(d[0]) and fin(d[1]) and d[0] > Z_RESOLVED * d[1]:
+        out.append("not plateaued: the last third still rises by %s, so the plateau and t_half are lower bounds"
+                   % fmt_ms(d))
+    k = cl[q + "_t_half_missing"]
+    if k:
+        out.append("%d of %d seeds never rose, t_half is over the other %d" % (k, cl["n"], cl["n"] - k))
+    return out
+
+
 def write_cluster_tables(outdir, name, cl):
     with open(os.path.join(outdir, name + "-series.tsv"), "w") as f:
         f.write("# %s: largest-cluster fraction f and mean L-L neighbours n_LL from the random start,\n"
@@ -984,9 +1000,10 @@ def report(args, R, counts):
                 ctrl += " (%.1f σ below the mixture)" % zc
         else:
             ctrl = "; control without small spheres %s" % NOT_RUN
-        txt = ("%s: f %s → %s, n_LL %s → %s, half the rise of f at %s s%s" %
+        cav = cluster_caveats(f2, "f")
+        txt = ("%s: f %s → %s, n_LL %s → %s, half the rise of f at %s s%s%s" %
                (seeds_of(counts, "fig2", f2["n"]), fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
-                fmt_ms(f2["f_t_half"]), ctrl))
+                fmt_ms(f2["f_t_half"]), " (f %s)" % "; ".join(cav) if cav else "", ctrl))
         w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | μ, μ_w (sensitivity), box size |"
           % (txt, verdict(ok, part, rise[1])))
     else:
@@ -1090,9 +1107,12 @@ def report(args, R, counts):
         w("Series: `fig2-series.tsv` (%d seeds), per seed `fig2-seeds.tsv`. Start: the first %.3g s; plateau: the "
           "last third of the run; stationarity: the drift of the plateau window (least-squares slope × its length), "
           "f %s, n_LL %s (a drift resolved from 0 means the run is not yet at its plateau). Time to half the rise "
-          "(centred %.3g s running mean): f %s s, n_LL %s s."
+          "(per seed, the first time its centred %.3g s running mean reaches start + half of plateau − start): "
+          "f %s s, n_LL %s s.%s"
           % (f2["n"], START_WINDOW_S, fmt_ms(f2["f_drift"]), fmt_ms(f2["n_drift"]), SMOOTH_WINDOW_S,
-             fmt_ms(f2["f_t_half"]), fmt_ms(f2["n_t_half"])))
+             fmt_ms(f2["f_t_half"]), fmt_ms(f2["n_t_half"]),
+             "".join(" %s: %s." % (lab, "; ".join(cluster_caveats(f2, q)))
+                     for q, lab in (("f", "f"), ("n", "n_LL")) if cluster_caveats(f2, q))))
         w("\n![clusters](%s/fig2-clusters.png)\n![top view](%s/fig2-top-view.png)\n" % (rel, rel))
     else:
         w(NOT_RUN + ".\n")
@@ -1108,6 +1128,7 @@ def report(args, R, counts):
         else:
             w("| %s | %s | | | | | | | 0 |" % (name, NOT_RUN))
     w("\nf is not comparable across different numbers of large spheres (the random start differs); n_LL is. "
+      "A t_half is a lower bound where its run has not plateaued (its drift column in `*-seeds.tsv`). "
       "A clustering that survives without small spheres is not depletion. *Frozen*: the flat plates drive only "
       "vertically, so without small spheres nothing keeps the large ones moving horizontally; the no-small controls "
       "start with random velocities of %s m/s rms (`run.initial_speed`), and when their T_L has decayed below "

@@ -129,6 +129,32 @@ for i, k in enumerate(ks):
 sd_a = math.sqrt(sum((a * 0.1 * k) ** 2 for k in ks) / (len(ks) - 1))
 gp = r.gr_part(tasks)
 near("P/T of the seed-mean G_LL: its error from the seeds", gp["fit"][1], sd_a / math.sqrt(len(ks)), 0.2 * sd_a / math.sqrt(len(ks)))
+# Fig. 2's plateau: 3 seeds whose f rises linearly to the end (never a
+# plateau) must be reported not plateaued; a seed that never rises has no
+# t_half and is counted
+def series_task(name, fn):
+    d = os.path.join(td, name)
+    os.makedirs(d)
+    with open(os.path.join(d, "series.tsv"), "w") as f:
+        f.write("# t_s seg_fraction seg_neighbours T_large_J\n")
+        for i in range(801):
+            t = 0.1 * i
+            f.write("%.10g %.10g %.10g 1e-6\n" % (t, fn(t), 2 * fn(t)))
+    return r.Task("-", 1, d)
+rising = [series_task("rise%d" % j, lambda t, j=j: 0.1 + (0.004 + 0.001 * j) * t) for j in range(3)]
+cl = r.cluster_part(rising)
+if not any("not plateaued" in c for c in r.cluster_caveats(cl, "f")):
+    bad.append("seeds that rise to the end are not reported as not plateaued: %r" % (cl["f_drift"],))
+import random
+rng = random.Random(7)  # a fixed noise, so the check is the same every run
+noise = [[rng.gauss(0.0, 0.02) for _ in range(801)] for _ in range(3)]
+flat = [series_task("flat%d" % j, lambda t, j=j: 0.1 + 0.3 * min(1.0, t / (10.0 + j)) + noise[j][int(round(t * 10))])
+        for j in range(3)]
+flat.append(series_task("never", lambda t: 0.1))
+cl = r.cluster_part(flat)
+cav = r.cluster_caveats(cl, "f")
+if any("not plateaued" in c for c in cav) or not any("1 of 4 seeds never rose" in c for c in cav):
+    bad.append("plateaued seeds with one that never rose: caveats %r" % (cav,))
 print("\n".join(bad) if bad else "all near")
 sys.exit(1 if bad else 0)
 EOF2
