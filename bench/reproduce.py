@@ -27,7 +27,11 @@ import subprocess
 import sys
 
 # ---------------------------------------------------------------- constants
-# A difference counts as resolved when it exceeds this many standard errors.
+# A difference counts as resolved when it is as improbable under "no
+# difference" as Z_RESOLVED Gaussian standard errors (two-sided 4.6 %). The
+# errors come from a few seeds (n - 1 degrees of freedom), so the threshold in
+# standard errors is Student's t at that probability (z_needed): 2.4 at 8
+# seeds, 3.3 at 4, 14 at 2.
 Z_RESOLVED = 2.0
 # Fewer complete seeds than this at a point: the point is "not run".
 MIN_SEEDS = 2
@@ -115,6 +119,52 @@ def jackknife(values_fn, n):
 
 def fin(x):
     return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def t_two_sided(t, dof):
+    """P(|T| > t) for Student's t with an integer dof >= 1 (closed forms,
+    Abramowitz and Stegun 26.7.3-4)."""
+    th = math.atan(abs(t) / math.sqrt(dof))
+    c2, sn = math.cos(th) ** 2, math.sin(th)
+    if dof % 2 == 1:
+        term, acc = math.cos(th), 0.0
+        for k in range(1, (dof - 1) // 2 + 1):  # cos, 2/3 cos^3, ...
+            acc += term
+            term *= c2 * (2 * k) / (2 * k + 1)
+        a = 2 / math.pi * (th + sn * acc) if dof > 1 else 2 * th / math.pi
+    else:
+        term, acc = 1.0, 0.0
+        for k in range(1, dof // 2 + 1):  # 1, 1/2 cos^2, 3/8 cos^4, ...
+            acc += term
+            term *= c2 * (2 * k - 1) / (2 * k)
+        a = sn * acc
+    return max(0.0, 1.0 - a)
+
+
+def z_needed(dof):
+    """How many standard errors resolve a difference whose error has dof
+    degrees of freedom: the t with the two-sided tail of Z_RESOLVED Gaussian
+    standard errors (Z_RESOLVED itself for an unknown dof)."""
+    if not fin(dof):
+        return Z_RESOLVED
+    dof = int(dof)
+    if dof < 1:
+        return float("inf")
+    p = math.erfc(Z_RESOLVED / math.sqrt(2))
+    lo, hi = 0.0, 1e4
+    for _ in range(200):  # bisection: t_two_sided falls with t
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if t_two_sided(mid, dof) > p else (lo, mid)
+    return hi
+
+
+def welch_dof(a, b):
+    """Welch-Satterthwaite degrees of freedom of the difference of two
+    (mean, se, n) over seeds, floored (the conservative side)."""
+    va, vb = a[1] ** 2, b[1] ** 2
+    if not (fin(va) and fin(vb)) or a[2] < 2 or b[2] < 2 or va + vb <= 0:
+        return float("nan")
+    return math.floor((va + vb) ** 2 / (va * va / (a[2] - 1) + vb * vb / (b[2] - 1)))
 
 
 def fmt(m, se=None, unit=""):
@@ -390,7 +440,7 @@ def cluster_caveats(cl, q):
     seeds that never rose (no t_half; the mean is over the others)."""
     out = []
     d = cl[q + "_drift"]
-    if fin(d[0]) and fin(d[1]) and d[0] > Z_RESOLVED * d[1]:
+    if fin(d[0]) and fin(d[1]) and d[0] > z_needed(d[2] - 1) * d[1]:
         out.append("not plateaued: the last third still rises by %s, so the plateau and t_half are lower bounds"
                    % fmt_ms(d))
     k = cl[q + "_t_half_missing"]
@@ -673,7 +723,7 @@ def verdict(ok, part, err=0.0):
     return "holds" if ok else ("holds in part" if part else "does not")
 
 
-def verdict_within(dev, err, tol):
+def verdict_within(dev, err, tol, dof=float("nan")):
     """The verdict on 'the number is within tol of the model', dev its distance
     from the model: holds when the whole +- Z_RESOLVED err interval lies within
     tol, does not when it lies wholly beyond, holds in part when the value is
@@ -681,10 +731,10 @@ def verdict_within(dev, err, tol):
     error). Consistency with a large error is not agreement."""
     if not (fin(dev) and fin(err)):
         return UNDECIDED
-    d = abs(dev)
-    if d + Z_RESOLVED * err <= tol:
+    d, z = abs(dev), z_needed(dof)
+    if d + z * err <= tol:
         return "holds"
-    if d - Z_RESOLVED * err > tol:
+    if d - z * err > tol:
         return "does not"
     return "holds in part" if d <= tol else "undecided (the error spans the tolerance)"
 
@@ -693,6 +743,49 @@ def seeds_of(counts, name, n):
     """'n of N seeds' of a part's point, and ', partial' when seeds are missing."""
     N = counts.get(name, (0, 0, 0, 0, 0))[4]
     return "%d of %d seeds%s" % (n, N, ", partial" if n < N else "")
+
+
+SCAN_LABELS = (("sens-tc", "t_c"), ("sens-dt", "dt/t_c"), ("sens-gt", "γ_t/γ_n"), ("sens-history", "history friction"),
+               ("sens-mu", "μ"), ("sens-muw", "μ_w"))
+SENS_NAMES = {"T_s": "T_s", "T_L": "T_L", "G_contact": "G_LL contact", "P_over_T": "P/T", "n_rise": "n_LL rise"}
+
+
+def sens_base(R):
+    """The sensitivity scans' reference row: the first found of
+    REFERENCE_POINTS (the same scene and seeds in each scan that holds it)."""
+    for part, point in REFERENCE_POINTS:
+        for s in R.get("sens", []):
+            if s["part"] == part and s["point"] == point and "T_s" in s:
+                return s
+    return None
+
+
+def depends(R, keys, also):
+    """Which of the open model choices a claim's numbers depend on, from the
+    sensitivity scans: the scans with a row resolved from the reference row in
+    one of keys (the largest |z| given), those without, then what the scans
+    do not cover (also)."""
+    base = sens_base(R)
+    if base is None:
+        return "scans not run; " + also
+    hit, flat = [], []
+    for part, label in SCAN_LABELS:
+        best = None
+        for s in R["sens"]:
+            if s["part"] != part or "T_s" not in s or s is base:
+                continue
+            for k in keys:
+                z = z_of(s[k], base[k])
+                if fin(z) and abs(z) > z_needed(welch_dof(s[k], base[k])) and (best is None or abs(z) > abs(best[1])):
+                    best = (k, z)
+        if best:
+            hit.append("%s (%s, z %.1f)" % (label, SENS_NAMES[best[0]], best[1]))
+        elif any(s["part"] == part and "T_s" in s for s in R["sens"]):
+            flat.append(label)
+    out = "resolved in the default.ini scans: " + (", ".join(hit) if hit else "none")
+    if flat:
+        out += "; not resolved: " + ", ".join(flat)
+    return out + "; " + also
 
 
 def frozen(ctrl, mix):
@@ -984,28 +1077,42 @@ def report(args, R, counts):
     w("## Claims\n")
     w("| claim (paper) | vlayer (mean ± se over seeds) | verdict | depends on |")
     w("|---|---|---|---|")
-    # 1 segregation
+    # 1 segregation: a resolved rise of f, and a rise of n_LL resolved above
+    # each control's that still moves: a clustering the controls share is not
+    # shown to be depletion
     f2 = R.get("fig2")
     if f2:
-        ns = R.get("ctrl-nosmall")
         rise = f2["f_rise"]
-        ok = fin(rise[0]) and fin(rise[1]) and rise[0] > Z_RESOLVED * rise[1]
+        ok = fin(rise[0]) and fin(rise[1]) and rise[0] > z_needed(rise[2] - 1) * rise[1]
         part = fin(rise[0]) and rise[0] > 0
-        if ns:
-            zc = z_of(f2["n_rise"], ns["n_rise"])
-            ctrl = "; without small spheres n_LL rises %s" % fmt_ms(ns["n_rise"])
-            if frozen(ns, f2):
+        ctrl, tested, shared = "", 0, []
+        for cname, label in (("ctrl-nosmall", "without small spheres"),
+                             ("ctrl-largeonly", "with the small replaced by large ones")):
+            c = R.get(cname)
+            if not c:
+                ctrl += "; control %s %s" % (label, NOT_RUN)
+                continue
+            ctrl += "; %s n_LL rises %s" % (label, fmt_ms(c["n_rise"]))
+            if frozen(c, f2):
                 ctrl += " but that control is degenerate: its large spheres stop moving horizontally (T_L → 0)"
-            elif fin(zc):
-                ctrl += " (%.1f σ below the mixture)" % zc
-        else:
-            ctrl = "; control without small spheres %s" % NOT_RUN
+                continue
+            zc = z_of(f2["n_rise"], c["n_rise"])
+            ctrl += " (%.1f σ below the mixture)" % zc if fin(zc) else ""
+            tested += 1
+            if not (fin(zc) and zc > z_needed(welch_dof(f2["n_rise"], c["n_rise"]))):
+                shared.append(cname)
+        if ok and shared:
+            ok, ctrl = False, ctrl + "; %s cluster%s as much: not shown to be depletion" % (
+                " and ".join(shared), "s" if len(shared) == 1 else "")
+        elif ok and not tested:
+            ok, ctrl = False, ctrl + "; no control tests that it is depletion"
         cav = cluster_caveats(f2, "f")
         txt = ("%s: f %s → %s, n_LL %s → %s, half the rise of f at %s s%s%s" %
                (seeds_of(counts, "fig2", f2["n"]), fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
                 fmt_ms(f2["f_t_half"]), " (f %s)" % "; ".join(cav) if cav else "", ctrl))
-        w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | μ, μ_w (sensitivity), box size |"
-          % (txt, verdict(ok, part, rise[1])))
+        w("| Segregation by depletion: large spheres from a random start form a compact cluster, which the controls "
+          "without small spheres do not (Fig. 2) | %s | %s | %s |"
+          % (txt, verdict(ok, part, rise[1]), depends(R, ("n_rise",), "box size, the random start")))
     else:
         w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 2 peak width
@@ -1016,9 +1123,10 @@ def report(args, R, counts):
             wr = g["width_ratio"]
             chi = g["fit"][2] / g["fit"][3] if g["fit"][3] > 0 else float("nan")
             w("| %s | %s: half-excess width / AO's %s; fit of the seed-mean G: P/T %s m⁻³, χ²/dof %.2f (%d dof); "
-              "P/T per seed %s m⁻³ | %s | t_c (sensitivity), the 2-D projection of G |"
+              "P/T per seed %s m⁻³ | %s | %s |"
               % (claim, seeds_of(counts, key, g["n"]), fmt_ms(wr), fmt(g["fit"][0], g["fit"][1]), chi, g["fit"][3], fmt_ms(g["P_over_T"]),
-                 verdict_within(wr[0] - 1, wr[1], PART_TOLERANCE)))
+                 verdict_within(wr[0] - 1, wr[1], PART_TOLERANCE, g["n"] - 1),
+                 depends(R, ("G_contact", "P_over_T"), "the 2-D projection of G, the bin width")))
         elif g:
             w("| %s | %d seeds ran, but no bin of the fit window has pairs (runs too short) | undecided | |"
               % (claim, g["n"]))
@@ -1029,12 +1137,12 @@ def report(args, R, counts):
     if g and fin(g["kurtosis_s"][0]):
         ks, kl = g["kurtosis_s"], g["kurtosis_L"]
         dev_s = abs(ks[0] - 3)
-        v = verdict_within(ks[0] - 3, ks[1], GAUSS_KURTOSIS_TOL)
+        v = verdict_within(ks[0] - 3, ks[1], GAUSS_KURTOSIS_TOL, ks[2] - 1)
         if v == "holds" and fin(kl[0]) and dev_s >= abs(kl[0] - 3):
             v = "holds in part"  # the small spheres not closer to Gaussian than the large ones
         w("| Small spheres' horizontal velocities Gaussian over the whole range, large ones near the centre (Fig. 4a) "
-          "| %s: kurtosis small %s, large %s (Gaussian 3) | %s | e, μ (not scanned here) |"
-          % (seeds_of(counts, "fig3c", g["n"]), fmt_ms(ks), fmt_ms(kl), v))
+          "| %s: kurtosis small %s, large %s (Gaussian 3) | %s | e (not scanned); the scans do not measure the "
+          "kurtosis |" % (seeds_of(counts, "fig3c", g["n"]), fmt_ms(ks), fmt_ms(kl), v))
     else:
         w("| Small spheres' horizontal velocities Gaussian (Fig. 4a) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 5 T_dep rising
@@ -1051,15 +1159,17 @@ def report(args, R, counts):
         rd, rs_, rl = ratio("T_dep"), ratio("T_s"), ratio("T_L")
         # holds: T_dep's rise resolved, and resolved beyond both granular temperatures' changes
         beyond = [z_of(rd, x) for x in (rs_, rl)]
-        ok = (fin(rd[0]) and fin(rd[1]) and rd[0] - 1 > Z_RESOLVED * rd[1]
-              and all(fin(z) and z > Z_RESOLVED for z in beyond))
+        zn = z_needed(min(lo["n"], hi["n"]) - 1)  # the ratios' errors come from the fewer seeds
+        ok = (fin(rd[0]) and fin(rd[1]) and rd[0] - 1 > zn * rd[1]
+              and all(fin(z) and z > zn for z in beyond))
         part = fin(rd[0]) and rd[0] > 1
         npts = counts.get("fig4c", (0,) * 6)[5]
         w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | %d of %d densities, %s seeds each: "
-          "from ρ_s = %g to %g: T_dep × %s, T_s × %s, T_L × %s | %s | the pressure's volume convention (a constant "
-          "factor at fixed ρ_L: rescales T_dep, not its trend), t_c, the virial pressure of the whole box |"
+          "from ρ_s = %g to %g: T_dep × %s, T_s × %s, T_L × %s | %s | %s |"
           % (len(rows), npts, "/".join(str(r["n"]) for r in rows), lo["rho"], hi["rho"], fmt_ms(rd), fmt_ms(rs_),
-             fmt_ms(rl), verdict(ok, part, rd[1])))
+             fmt_ms(rl), verdict(ok, part, rd[1]),
+             depends(R, ("T_s", "T_L", "P_over_T"), "the pressure's volume convention (a constant factor at fixed "
+                     "ρ_L: rescales T_dep, not its trend), the box's virial pressure taken as the pressure on the large spheres")))
     else:
         w("| T_dep a strong function of ρ_s, unlike T_s and T_L (Fig. 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 6 T_FD
@@ -1074,14 +1184,15 @@ def report(args, R, counts):
             dists = {k: abs(tfd - r[k][0]) for k in ("T_s", "T_L", "T_dep") if fin(r[k][0])}
             if dists and min(dists, key=dists.get) == "T_L":
                 closest += 1
-            if abs(z_of(r["T_FD"], r["T_dep"])) > Z_RESOLVED:
+            if abs(z_of(r["T_FD"], r["T_dep"])) > z_needed(welch_dof(r["T_FD"], r["T_dep"])):
                 differs += 1
         ok = n > 0 and closest == n and differs == n
         w("| T_FD = D F / v_term differs from T_dep and is closest to T_L (Fig. 4b, 4c) | T_FD closest to T_L at %d "
           "of %d densities, resolved from T_dep at %d of %d; single tracer (ρ_s 0.096): T_FD %s J (D of the unforced "
-          "sphere, k_drag from the fit), T_L %s J, T_s %s J | %s | the drag's linear response (the χ² of v_term ∝ F in the Fig. 4b section), t_c |"
+          "sphere, k_drag from the fit), T_L %s J, T_s %s J | %s | %s |"
           % (closest, n, differs, n, fmt_ms(d["T_FD_fit"]), fmt_ms(d["T_L0"]) if d["T_L0"] else "n/a",
-             fmt_ms(d["T_s0"]) if d["T_s0"] else "n/a", verdict(ok, closest > n / 2 or differs > n / 2) if n else UNDECIDED))
+             fmt_ms(d["T_s0"]) if d["T_s0"] else "n/a", verdict(ok, closest > n / 2 or differs > n / 2) if n else UNDECIDED,
+             depends(R, ("T_s", "T_L"), "the drag's linear response (the χ² of v_term ∝ F in the Fig. 4b section)")))
     else:
         w("| T_FD differs from T_dep and is closest to T_L (Fig. 4b, 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 7 second peak
@@ -1090,15 +1201,30 @@ def report(args, R, counts):
         h = pk["height"]
         zz = h[0] / h[1] if fin(h[1]) and h[1] > 0 else float("nan")
         near = abs(pk["r_peak"] - pk["r0"]) <= PEAK_HALF_RS * R["fig5"]["rs"]
-        ok = fin(zz) and zz > Z_RESOLVED and near
+        zn = z_needed(h[2] - 1)
+        ok = fin(zz) and zz > zn and near
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s: height above the local baseline %s "
-          "(%.1f σ); the seed-mean G peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | t_c, friction |"
-          % (seeds_of(counts, "fig5", R["fig5"]["n"]), fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > Z_RESOLVED, h[1])))
+          "(%.1f σ); the seed-mean G peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | %s |"
+          % (seeds_of(counts, "fig5", R["fig5"]["n"]), fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > zn, h[1]),
+             depends(R, ("G_contact",), "the peak and flank windows")))
     else:
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s | %s | |" % (NOT_RUN, NOT_RUN))
-    w("\nVerdicts: *holds* when the number is resolved (beyond %g standard errors) in the paper's direction;"
-      " *holds in part* when it points that way but is not resolved, or misses by less than %d %%;"
-      " *does not* otherwise." % (Z_RESOLVED, PART_TOLERANCE * 100))
+    w("\nVerdicts. A number is *resolved* when it is as improbable under \"no difference\" as %g Gaussian "
+      "standard errors (two-sided %.1f %%): the errors come from the seeds, so the threshold is Student's t for "
+      "their n − 1 degrees of freedom, %.2g standard errors at 8 seeds, %.2g at 4, %.2g at 2 (between two rows, "
+      "Welch's degrees of freedom). Per row: segregation *holds* when the rise of f is resolved and each control "
+      "that still moves has an n_LL rise resolved below the mixture's, *holds in part* when f rises but that is "
+      "not resolved or no control tests it. The peak-width and Gaussian rows *hold* when the whole interval value "
+      "± (threshold × error) of width/AO − 1 (kurtosis − 3) lies within %g (%g), *do not* when it lies wholly "
+      "beyond, *hold in part* when the value is within but its interval is not, and are *undecided* otherwise: "
+      "agreement within a large error is not agreement. T_dep *holds* when its rise from the lowest to the "
+      "highest ρ_s is resolved, and resolved beyond T_s's and T_L's, *in part* when it rises. T_FD *holds* when "
+      "at every density it is closest to T_L and resolved from T_dep, *in part* when either is so at more than "
+      "half. The second peak *holds* when its height is resolved and the seed-mean G peaks within %g r_s of "
+      "2r_L + 2r_s, *in part* when only the height is resolved. *Undecided (no error)*: fewer than 2 seeds. "
+      "\"n of N seeds, partial\": the row uses the n complete seeds of the sweep's N."
+      % (Z_RESOLVED, 100 * math.erfc(Z_RESOLVED / math.sqrt(2)), z_needed(7), z_needed(3), z_needed(1),
+         PART_TOLERANCE, GAUSS_KURTOSIS_TOL, PEAK_HALF_RS))
     w("The oblique-impact benchmark of the two tangential models (Chung & Ooi 2011, Test 4) is "
       "[docs/impact.md](%s), not redone here.\n" % ("impact.md" if not args.quick else "../docs/impact.md"))
     # ---------------------------------------------------------- per figure
@@ -1209,11 +1335,7 @@ def report(args, R, counts):
     w("| scan | value | T_s [J] | T_L [J] | G_LL contact | P/T [m⁻³] | n_LL rise | t_half [s] | seeds |")
     w("|---|---|---|---|---|---|---|---|---|")
     # the reference row: the same scene appears in several scans (same bits); the first found
-    base = None
-    for part, point in REFERENCE_POINTS:
-        for s in R["sens"]:
-            if base is None and s["part"] == part and s["point"] == point and "T_s" in s:
-                base = s
+    base = sens_base(R)
     for s in R["sens"]:
         if "T_s" not in s:
             w("| %s | %s | %s | | | | | | %d |" % (s["part"], s["point"], NOT_RUN, s["n"]))

@@ -25,7 +25,10 @@ sed 's/^seeds = .*/seeds = 1-4/' presets/sweeps/repro-fig2.ini >"$T/sweeps/repro
 cp presets/sweeps/repro-fig3b.ini "$T/sweeps/"
 
 # the synthetic task directories, where --list puts them
-"$H" --sweep "$T/sweeps/repro-fig2.ini" --out "$T/runs/fig2" --list >"$T/list" ||
+# and a control without small spheres that clusters exactly as the mixture
+sed 's/^seeds = .*/seeds = 1-4/' presets/sweeps/repro-ctrl-nosmall.ini >"$T/sweeps/repro-ctrl-nosmall.ini"
+{ "$H" --sweep "$T/sweeps/repro-fig2.ini" --out "$T/runs/fig2" --list &&
+  "$H" --sweep "$T/sweeps/repro-ctrl-nosmall.ini" --out "$T/runs/ctrl-nosmall" --list; } >"$T/list" ||
   { echo "--list failed"; exit 1; }
 python3 - "$T/list" <<'EOF' || { echo "could not write the synthetic runs"; exit 1; }
 import json, os, sys
@@ -67,10 +70,16 @@ check "the claim row gives the mean plateau 0.600 ± 0.058 over 3 seeds" grep -q
 check "the time to half the rise is 10.00-10.05 ± 0.58 s" grep -q "half the rise of f at 10\.0[0-5] ± 0\.58 s" "$T/doc.md"
 check "the claim row says it had 3 of the sweep's 4 seeds (partial)" \
   sh -c "grep '^| Segregation' '$T/doc.md' | grep -q '3 of 4 seeds, partial'"
+python3 bench/reproduce.py --headless "$H" --sweeps "$T/sweeps" --runs "$T/runs" --out "$T/out2" \
+  --doc "$T/doc2.md" --parts "fig2 ctrl-nosmall" --no-plots >"$T/py2.log" 2>&1
+check "a control without small spheres that clusters as much: segregation holds only in part, not shown to be depletion" \
+  sh -c "grep '^| Segregation' '$T/doc2.md' | grep 'ctrl-nosmall clusters as much: not shown to be depletion' |
+    grep -q '| holds in part |'"
 check "the claims without runs say not run" \
   sh -c "grep -c '| not run | not run |' '$T/doc.md' | awk '{ exit !(\$1 >= 5) }'"
 check "the Fig. 3b section says not run" sh -c "grep -A2 '^## Fig. 3b' '$T/doc.md' | grep -q '^not run'"
-check "the segregation row holds (a resolved rise)" sh -c "grep '^| Segregation' '$T/doc.md' | grep -q '| holds |'"
+check "the segregation row holds only in part without a control (a resolved rise, depletion untested)" \
+  sh -c "grep '^| Segregation' '$T/doc.md' | grep 'no control tests that it is depletion' | grep -q '| holds in part |'"
 # the analysis' numerics against known values: the chi^2 tail (exp(-x/2) for
 # 2 dof; the 5 % points of 1 and 10 dof), the AO fit of an exact AO curve,
 # the volumes of the accessible-volume convention
@@ -98,6 +107,13 @@ near("half a sphere", r.sphere_in_slab(1.0, 0.0, 0.0, 5.0), 2 * math.pi / 3, 1e-
 sc = {"box": {"lx": 0.1, "ly": 0.1, "gap": 0.0092}, "large": {"radius": rl}, "small": {"radius": rs}}
 near("accessible volume without large spheres", r.accessible_volume(sc, 0), 0.01 * (0.0092 - 2 * rs), 1e-18)
 near("mean_se of 0.5, 0.6, 0.7", r.mean_se([0.5, 0.6, 0.7])[1], 0.1 / math.sqrt(3), 1e-12)
+# resolved from few seeds: Student's t, not 2 sigma (the 5 % points of t for
+# 1, 2, 7, 30 dof; the threshold at 8 seeds above 2.4, at 1000 dof near 2)
+for dof, tq in ((1, 12.7062047), (2, 4.30265273), (7, 2.36462425), (30, 2.04227246)):
+    near("t_two_sided(%g, %d)" % (tq, dof), r.t_two_sided(tq, dof), 0.05, 1e-6)
+near("z_needed at 8 seeds", r.z_needed(7), 2.43, 0.01)
+near("z_needed at many seeds", r.z_needed(1000), 2.0, 0.01)
+near("Welch dof of two equal 8-seed rows", r.welch_dof((0, 1.0, 8), (0, 1.0, 8)), 14, 0)
 # a claim "within tol of the model" holds only when its error can tell:
 # consistent with a large error is not agreement
 if r.verdict_within(0.0, 0.3, 0.2) == "holds":
