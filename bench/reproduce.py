@@ -274,6 +274,25 @@ def accessible_volume(scene, n_large):
     return slab - n_large * excl
 
 
+def tdep_conventions(ts):
+    """T_dep of each task rescaled from the box volume to (a) the slab the small
+    spheres' centres reach, r_s < z < h - r_s (the gap less one small diameter,
+    times the area), and (b) that slab less the large spheres' exclusion
+    spheres: mean and se over seeds of each, and the factors V_box/V of the
+    first task."""
+    slab, acc, fac = [], [], None
+    for t in ts:
+        b = t.m["scene"]["box"]
+        vb = b["lx"] * b["ly"] * b["gap"]
+        vs = b["lx"] * b["ly"] * (b["gap"] - 2 * t.m["scene"]["small"]["radius"])
+        va = accessible_volume(t.m["scene"], t.m["n_large"])
+        fac = fac or (vb / vs, vb / va)
+        ok = fin(t.m.get("T_dep"))
+        slab.append(t.m["T_dep"] * vb / vs if ok else None)
+        acc.append(t.m["T_dep"] * vb / va if ok else None)
+    return mean_se(slab), mean_se(acc), fac
+
+
 # ------------------------------------------------------------------- tasks
 class Task:
     def __init__(self, point, seed, directory):
@@ -603,17 +622,13 @@ def gr_part(tasks):
     ws = half_width(r, gm, rl)
     wa = half_width(r, ao_curve(r, fit[0], rl, rs), rl) if fit else None
     ts = [t for t, _, _ in grs]
-    tacc = []
-    for t in ts:
-        v = accessible_volume(t.m["scene"], t.m["n_large"])
-        vb = t.m["scene"]["box"]["lx"] * t.m["scene"]["box"]["ly"] * t.m["scene"]["box"]["gap"]
-        tacc.append(t.m["T_dep"] * vb / v if fin(t.m.get("T_dep")) else None)
-    return {
+    tslab, tacc, vfac = tdep_conventions(ts)
+    return {"T_dep_slab": tslab, "vol_factors": vfac,
         "n": len(grs), "r": r, "G": G, "rl": rl, "rs": rs, "fit": fit,
         "width_sim": ws, "width_ao": wa, "width_ratio": wr,
         "P_over_T": scalar(ts, "P_over_T"), "chi2_seed": scalar(ts, "fit_chi2_dof"),
         "G_contact": scalar(ts, "G_LL_contact"), "T_dep": scalar(ts, "T_dep"),
-        "T_dep_acc": mean_se(tacc), "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"),
+        "T_dep_acc": tacc, "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"),
         "kurtosis_s": scalar(ts, "kurtosis_s"), "kurtosis_L": scalar(ts, "kurtosis_L"),
         "flagged_PT": sum(1 for t in ts if t.m.get("P_over_T_err_lower_bound")),
         "drift_T_L": halves(ts, "T_large_J"), "drift_T_s": halves(ts, "T_small_J"),
@@ -998,12 +1013,9 @@ def analyse(args):
             if len(ts) < MIN_SEEDS:
                 continue
             rho = point_value(point)
-            tacc = []
-            for t in ts:
-                v = accessible_volume(t.m["scene"], t.m["n_large"])
-                vb = t.m["scene"]["box"]["lx"] * t.m["scene"]["box"]["ly"] * t.m["scene"]["box"]["gap"]
-                tacc.append(t.m["T_dep"] * vb / v if fin(t.m.get("T_dep")) else None)
-            rows.append({"rho": rho, "T_dep": scalar(ts, "T_dep"), "T_dep_acc": mean_se(tacc),
+            tslab, tacc, vfac = tdep_conventions(ts)
+            rows.append({"rho": rho, "T_dep": scalar(ts, "T_dep"), "T_dep_acc": tacc, "T_dep_slab": tslab,
+                         "vol_factors": vfac,
                          "T_s": scalar(ts, "T_s"), "T_L": scalar(ts, "T_L"), "T_FD": scalar(ts, "T_FD"),
                          "P_over_T": scalar(ts, "P_over_T"), "G_contact": scalar(ts, "G_LL_contact"),
                          "drift_T_L": halves(ts, "T_large_J"), "n": len(ts)})
@@ -1012,11 +1024,12 @@ def analyse(args):
             R["fig4c"] = rows
             with open(os.path.join(args.out, "fig4c-temperatures.tsv"), "w") as f:
                 f.write("# Fig. 4c: temperatures [J] against rho_s, mean and se over seeds; T_dep with the box volume\n"
-                        "# (as the core) and with the volume the small spheres' centres can reach (T_dep_acc)\n"
-                        "# rho_s T_dep T_dep_se T_s T_s_se T_L T_L_se T_FD T_FD_se T_dep_acc T_dep_acc_se P_over_T P_over_T_se n_seeds\n")
+                        "# (as the core) with the slab the small spheres' centres reach (T_dep_slab) and that less the large spheres (T_dep_acc)\n"
+                        "# rho_s T_dep T_dep_se T_s T_s_se T_L T_L_se T_FD T_FD_se T_dep_acc T_dep_acc_se P_over_T P_over_T_se "
+                        "T_dep_slab T_dep_slab_se n_seeds\n")
                 for r in rows:
                     f.write("%g %s %d\n" % (r["rho"], " ".join("%.6g %.6g" % (r[k][0], r[k][1]) for k in
-                            ("T_dep", "T_s", "T_L", "T_FD", "T_dep_acc", "P_over_T")), r["n"]))
+                            ("T_dep", "T_s", "T_L", "T_FD", "T_dep_acc", "P_over_T", "T_dep_slab")), r["n"]))
     # sensitivity
     sens = []
     for name in ("sens-tc", "sens-dt", "sens-gt", "sens-history", "sens-mu", "sens-muw"):
@@ -1061,7 +1074,7 @@ def report(args, R, counts):
     w("| | |\n|---|---|")
     w("| build | %s |" % (args.commit or "unknown"))
     w("| numerics | the study's: t_c = 100 µs, dt = t_c/10 = 10 µs, skin 0.8 mm (the figure presets have t_c = 50 µs, "
-      "dt = t_c/50; the sensitivity rows below test the coarsening); Fig. 3c with r_s − 60 %%: t_c = 50 µs. In the "
+      "dt = t_c/50; the sensitivity rows below test the coarsening on the default.ini scene, not on each figure's); Fig. 3c with r_s − 60 %%: t_c = 50 µs. In the "
       "runs found: %s |" % ("; ".join("%s, %s: %s" % (k[0], k[1], ", ".join(v)) for k, v in NUMERICS.items()) or "none"))
     w("| seeds per point | %s |" % ", ".join("%s %d" % (k, v[4]) for k, v in counts.items()))
     w("| errors | ± is the standard error of the mean over seeds (sample sd / √n); the peak width and P/T of the fit of "
@@ -1097,7 +1110,7 @@ def report(args, R, counts):
                 ctrl += " but that control is degenerate: its large spheres stop moving horizontally (T_L → 0)"
                 continue
             zc = z_of(f2["n_rise"], c["n_rise"])
-            ctrl += " (%.1f σ below the mixture)" % zc if fin(zc) else ""
+            ctrl += " (mixture − control: %.1f σ)" % zc if fin(zc) else ""
             tested += 1
             if not (fin(zc) and zc > z_needed(welch_dof(f2["n_rise"], c["n_rise"]))):
                 shared.append(cname)
@@ -1268,16 +1281,20 @@ def report(args, R, counts):
             w(NOT_RUN + ".\n")
             continue
         chi = "%.2f (%d dof)" % (g["fit"][2] / g["fit"][3], g["fit"][3]) if g["fit"] and g["fit"][3] else "n/a"
-        w("%d seeds. G_LL at contact %s; P/T per seed %s m⁻³ (%d of %d seeds flag their own error a lower bound), "
+        w("%d seeds. G_LL at contact %s; P/T per seed %s m⁻³ (the ± is the seeds' scatter, sound whatever the "
+          "runs' flags; %d of %d seeds flag their own error a lower bound: those runs are shorter than their "
+          "configuration's correlation time, so their means may still carry the start), "
           "the runs' own χ²/dof %s; fit of the seed-mean G_LL weighted by the bins' errors: P/T %s m⁻³ (± from a jackknife "
           "over seeds; the fit's own error, which takes the bins as independent, is %s), χ²/dof %s (the bins of "
-          "one seed move together, so this χ² still counts correlated bins as independent: a χ²/dof below 1 is "
-          "expected then and is not a test of the AO shape). T_s %s J, T_L %s J; "
-          "T_dep = P_small/(P/T) %s J with the box volume, %s J with the volume the small spheres' centres can reach."
+          "one seed move together and this χ² counts them as independent, so it is not a calibrated goodness of "
+          "fit: scatter that moves all bins along the AO shape is absorbed by P/T and lowers it; a χ²/dof well "
+          "above 1 still says the shape misses). T_s %s J, T_L %s J; "
+          "T_dep = P_small/(P/T) %s J with the box volume, %s J with the slab the small spheres' centres reach (the gap "
+          "less one small diameter, times the area), %s J with that slab less the large spheres' exclusion spheres."
           % (g["n"], fmt_ms(g["G_contact"]), fmt_ms(g["P_over_T"]), g["flagged_PT"], g["n"], fmt_ms(g["chi2_seed"]),
              fmt(g["fit"][0], g["fit"][1]) if g["fit"] else "n/a", fmt(g["fit"][4]) if g["fit"] else "n/a", chi,
              fmt_ms(g["T_s"]), fmt_ms(g["T_L"]),
-             fmt_ms(g["T_dep"]), fmt_ms(g["T_dep_acc"])))
+             fmt_ms(g["T_dep"]), fmt_ms(g["T_dep_slab"]), fmt_ms(g["T_dep_acc"])))
         w(" Stationarity, second half of the samples against the first, relative: T_L %s, T_s %s, largest-cluster "
           "fraction %s (a value resolved from 0 means the averages still drift)."
           % (fmt_ms(g["drift_T_L"]), fmt_ms(g["drift_T_s"]), fmt_ms(g["drift_f"])))
@@ -1311,27 +1328,39 @@ def report(args, R, counts):
         w(NOT_RUN + ".\n")
     w("## Fig. 4c: temperatures against T_dep\n")
     if rows:
-        w("| ρ_s | T_dep (box) [J] | T_dep (accessible) [J] | T_s [J] | T_L [J] | T_FD [J] | P/T [m⁻³] | T_L drift | seeds |")
-        w("|---|---|---|---|---|---|---|---|---|")
+        w("| ρ_s | T_dep (box) [J] | T_dep (slab) [J] | T_dep (slab less large) [J] | T_s [J] | T_L [J] | T_FD [J] | P/T [m⁻³] | T_L drift | seeds |")
+        w("|---|---|---|---|---|---|---|---|---|---|")
         for r in rows:
-            w("| %g | %s | %s | %s | %s | %s | %s | %s | %d |" % (r["rho"], fmt_ms(r["T_dep"]), fmt_ms(r["T_dep_acc"]),
+            w("| %g | %s | %s | %s | %s | %s | %s | %s | %s | %d |" % (r["rho"], fmt_ms(r["T_dep"]), fmt_ms(r["T_dep_slab"]),
+              fmt_ms(r["T_dep_acc"]),
               fmt_ms(r["T_s"]), fmt_ms(r["T_L"]), fmt_ms(r["T_FD"]), fmt_ms(r["P_over_T"]), fmt_ms(r["drift_T_L"]), r["n"]))
         w("\nT_L drift: the second half of the samples' mean T_L against the first half's, relative (stationarity).")
+        vf = rows[0]["vol_factors"] or (float("nan"), float("nan"))
         w("\nThe volume convention: the core's virial pressure divides by the box volume L_x L_y h; the small "
-          "spheres' centres reach only the slab r_s < z < h − r_s less the large spheres' exclusion spheres "
-          "(radius r_L + r_s). Both the kinetic and the contact terms scale with 1/V, so T_dep(accessible) = "
-          "T_dep(box) × V_box/V_acc: a factor that changes slightly with ρ_L only, so it rescales T_dep and leaves "
-          "its trend with ρ_s as it is. T_FD here is the presets' (four tagged spheres, 2 mN, D of all large "
-          "spheres with the drift removed), not the single tracer of Fig. 4b.\n")
+          "spheres' centres reach only the slab r_s < z < h − r_s (the gap less one small diameter, times the "
+          "area), and within it not the large spheres' exclusion spheres (radius r_L + r_s, a large centre taken "
+          "at mid-gap). Both the kinetic and the contact terms of P_small scale with 1/V, and P/T comes from G "
+          "alone, so T_dep(V) = T_dep(box) × V_box/V: × %.3f for the slab (h/(h − 2r_s), the same at every ρ_s), "
+          "× %.3f for the slab less the large spheres (a factor that changes with ρ_L only, fixed here). Either "
+          "rescales T_dep by the same factor at every ρ_s: it moves T_dep against T_s and T_L, so which "
+          "temperature T_dep is closest to depends on the convention, but not its trend with ρ_s. T_FD here is the presets' (four tagged spheres, 2 mN, D of all large "
+          "spheres with the drift removed), not the single tracer of Fig. 4b.\n" % vf)
         w("![fig4c](%s/fig4c-temperatures.png)\n" % rel)
     else:
         w(NOT_RUN + ".\n")
     # ---------------------------------------------------------- sensitivity
     w("## Sensitivity to what the paper leaves open\n")
-    w("The default.ini scene (Fig. 2's mixture, 96 mm box) from the random start; each row's ± is the seed "
-      "scatter; z is the difference from the reference row (t_c = 100 µs, dt = t_c/10, Coulomb, γ_t/γ_n = 0.5, "
-      "μ = μ_w = 0.2) in combined standard errors. n_LL rise is the plateau of the mean number of large neighbours "
-      "less its start, the clustering measure; t_half its time to half the rise.\n")
+    w("The default.ini scene (Fig. 2's mixture, 96 mm box, not the figures' scenes) from the random start, one "
+      "knob changed per row; each row's ± is the seed scatter. T_s, T_L, G_LL contact and P/T are the runs' time "
+      "averages over the whole run from the random start (no warmup), so they include the clustering transient: "
+      "the rows compare like with like (same scene, seeds and length), they are not stationary values. z is the "
+      "difference from the reference row (t_c = 100 µs, dt = t_c/10, Coulomb, γ_t/γ_n = 0.5, μ = μ_w = 0.2; the "
+      "same runs in every scan that holds it) in combined standard errors; the rows share their seeds' random "
+      "starts, so they are positively correlated and the combined error overstates the difference's error (|z| "
+      "errs small). A |z| is resolved beyond Student's t for Welch's degrees of freedom (%.2g at 4 seeds per "
+      "row). n_LL rise is the plateau of the mean number of large neighbours less its start, the clustering "
+      "measure; t_half its time to half the rise (a lower bound where the 15 s runs have not plateaued).\n"
+      % z_needed(6))
     w("| scan | value | T_s [J] | T_L [J] | G_LL contact | P/T [m⁻³] | n_LL rise | t_half [s] | seeds |")
     w("|---|---|---|---|---|---|---|---|---|")
     # the reference row: the same scene appears in several scans (same bits); the first found

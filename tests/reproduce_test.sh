@@ -107,6 +107,17 @@ near("half a sphere", r.sphere_in_slab(1.0, 0.0, 0.0, 5.0), 2 * math.pi / 3, 1e-
 sc = {"box": {"lx": 0.1, "ly": 0.1, "gap": 0.0092}, "large": {"radius": rl}, "small": {"radius": rs}}
 near("accessible volume without large spheres", r.accessible_volume(sc, 0), 0.01 * (0.0092 - 2 * rs), 1e-18)
 near("mean_se of 0.5, 0.6, 0.7", r.mean_se([0.5, 0.6, 0.7])[1], 0.1 / math.sqrt(3), 1e-12)
+# T_dep's volume conventions: the slab the small centres reach is the gap
+# less one small diameter, times the area: T_dep x h/(h - 2 r_s)
+tt = []
+for i, td_ in enumerate((1.0e-6, 1.2e-6)):
+    t_ = r.Task("-", i + 1, "/nonexistent")
+    t_.m = {"scene": sc, "n_large": 0, "T_dep": td_}
+    tt.append(t_)
+slab, acc, fac = r.tdep_conventions(tt)
+near("T_dep with the slab volume", slab[0], 1.1e-6 * 0.0092 / (0.0092 - 2 * rs), 1e-18)
+near("T_dep with the slab less no large spheres", acc[0], slab[0], 1e-18)
+near("its factor", fac[0], 0.0092 / (0.0092 - 2 * rs), 1e-12)
 # resolved from few seeds: Student's t, not 2 sigma (the 5 % points of t for
 # 1, 2, 7, 30 dof; the threshold at 8 seeds above 2.4, at 1000 dof near 2)
 for dof, tq in ((1, 12.7062047), (2, 4.30265273), (7, 2.36462425), (30, 2.04227246)):
@@ -171,6 +182,51 @@ cl = r.cluster_part(flat)
 cav = r.cluster_caveats(cl, "f")
 if any("not plateaued" in c for c in cav) or not any("1 of 4 seeds never rose" in c for c in cav):
     bad.append("plateaued seeds with one that never rose: caveats %r" % (cav,))
+# the whole report on synthetic results of every part (the study's analysis
+# must not fail on a path the sweep above does not reach)
+import argparse
+def mtask(seed, **kw):
+    t_ = r.Task("-", seed, "/nonexistent")
+    t_.m = dict({"scene": sc, "n_large": 3, "T_dep": 2e-6, "T_s": 1e-6 * (1 + 0.01 * seed), "T_L": 3e-6,
+                 "T_FD": 4e-6 + 1e-7 * seed, "D_L": 1e-5, "P_over_T": 4e7, "G_LL_contact": 5.0}, **kw)
+    return t_
+for t_ in tasks:
+    t_.m.update({"T_dep": 2e-6, "kurtosis_s": 3.02, "kurtosis_L": 3.6})
+R = {"fig3b": r.gr_part(tasks), "fig3c": r.gr_part(tasks), "fig3c-small-rs": r.gr_part(tasks), "fig5": r.gr_part(tasks),
+     "fig2": r.cluster_part(flat), "ctrl-nosmall": r.cluster_part(rising)}
+R["ctrl-nosmall"]["initial_speed"] = 0.1  # as analyse() sets it
+R["fig5_peak"] = r.second_peak(R["fig5"])
+R["fig4b"] = r.drag_part({"measure.drag_force=0": [mtask(k) for k in (1, 2, 3)],
+                          "measure.drag_force=1 mN": [mtask(k, v_term=1e-3 * (1 + 0.01 * k)) for k in (1, 2, 3)],
+                          "measure.drag_force=2 mN": [mtask(k, v_term=2e-3 * (1 + 0.01 * k)) for k in (1, 2, 3)]})
+R["fig4c"] = []
+for rho, tdep in ((0.036, 1e-6), (0.097, 5e-6)):
+    ts_ = [mtask(k, T_dep=tdep * (1 + 0.02 * k)) for k in (1, 2, 3)]
+    slab_, acc_, fac_ = r.tdep_conventions(ts_)
+    R["fig4c"].append({"rho": rho, "T_dep": r.scalar(ts_, "T_dep"), "T_dep_acc": acc_, "T_dep_slab": slab_,
+                       "vol_factors": fac_, "T_s": r.scalar(ts_, "T_s"), "T_L": r.scalar(ts_, "T_L"),
+                       "T_FD": r.scalar(ts_, "T_FD"), "P_over_T": r.scalar(ts_, "P_over_T"),
+                       "G_contact": r.scalar(ts_, "G_LL_contact"), "drift_T_L": (0.0, 0.01, 3), "n": 3})
+R["sens"] = []
+for part, pt_ in (("sens-gt", "contact.tangential_damping=0.5"), ("sens-gt", "contact.tangential_damping=1"),
+                  ("sens-tc", "contact.contact_time=25 us")):
+    big = 1.5 if pt_.endswith("25 us") else 1.0
+    R["sens"].append({"part": part, "point": pt_, "n": 4, "T_s": (1e-6 * big, 1e-8, 4), "T_L": (3e-6, 1e-8, 4),
+                      "G_contact": (5.0, 0.1, 4), "P_over_T": (4e7, 1e6, 4), "n_rise": (1.0, 0.05, 4),
+                      "n_t_half": (5.0, 0.5, 4), "f_plateau": (0.5, 0.01, 4)})
+R["sens"].append({"part": "sens-mu", "point": "contact.friction=0", "n": 1})
+counts = {k: (3, 3, 0, 0, 3, 2) for k in ("fig2", "fig3b", "fig3c", "fig3c-small-rs", "fig4b", "fig4c", "fig5",
+                                          "ctrl-nosmall")}
+args = argparse.Namespace(quick=False, out=td, doc=os.path.join(td, "doc.md"), commit="x", wall_s=0, jobs="2")
+try:
+    doc = r.report(args, R, counts)
+except Exception as e:
+    import traceback
+    bad.append("report on every part failed: " + traceback.format_exc().replace("\n", " | ")[-600:])
+    doc = ""
+for want in ("| 0.036 |", "T_dep a strong function", "t_c (T_s, z", "Second peak: the mean", "× 1.353 for the slab"):
+    if doc and want not in doc:
+        bad.append("the report on every part lacks %r" % want)
 print("\n".join(bad) if bad else "all near")
 sys.exit(1 if bad else 0)
 EOF2
