@@ -227,6 +227,8 @@ except Exception as e:
 for want in ("| 0.036 |", "T_dep a strong function", "t_c (T_s, z", "Second peak: the mean", "× 1.353 for the slab"):
     if doc and want not in doc:
         bad.append("the report on every part lacks %r" % want)
+import shutil
+shutil.rmtree(td, ignore_errors=True)
 print("\n".join(bad) if bad else "all near")
 sys.exit(1 if bad else 0)
 EOF2
