@@ -721,7 +721,8 @@ def drag_part(points):
         tfit = (T, abs(T) * math.sqrt((d0[1] / d0[0]) ** 2 + (fit[1] / fit[0]) ** 2))
     res = {"D0": d0, "rows": rows, "fit": fit, "T_FD_fit": tfit,
            "T_L0": scalar(d0_tasks, "T_L") if d0 else None,
-           "T_s0": scalar(d0_tasks, "T_s") if d0 else None}
+           "T_s0": scalar(d0_tasks, "T_s") if d0 else None,
+           "v0": scalar(d0_tasks, "v_term") if d0 else None}
     res["msd"] = table_mean(d0_tasks, "msd.tsv", "tau_s", "msd_m2") if d0 else []
     res["drift"] = {F: table_mean(ts, "drag.tsv", "tau_s", "drift_m") for F, _, ts in forces}
     return res
@@ -801,6 +802,14 @@ def depends(R, keys, also):
     if flat:
         out += "; not resolved: " + ", ".join(flat)
     return out + "; " + also
+
+
+def drift_txt(t):
+    """A relative drift (mean, se, n) and whether it is resolved from 0."""
+    if not (fin(t[0]) and fin(t[1])):
+        return fmt_ms(t)
+    res = abs(t[0]) > z_needed(t[2] - 1) * t[1]
+    return fmt_ms(t) + (" (resolved: still drifting)" if res else "")
 
 
 def frozen(ctrl, mix):
@@ -1296,12 +1305,15 @@ def report(args, R, counts):
              fmt_ms(g["T_s"]), fmt_ms(g["T_L"]),
              fmt_ms(g["T_dep"]), fmt_ms(g["T_dep_slab"]), fmt_ms(g["T_dep_acc"])))
         w(" Stationarity, second half of the samples against the first, relative: T_L %s, T_s %s, largest-cluster "
-          "fraction %s (a value resolved from 0 means the averages still drift)."
-          % (fmt_ms(g["drift_T_L"]), fmt_ms(g["drift_T_s"]), fmt_ms(g["drift_f"])))
+          "fraction %s (over the seeds; resolved from 0: the averages still drift and the run is not stationary)."
+          % (drift_txt(g["drift_T_L"]), drift_txt(g["drift_T_s"]), drift_txt(g["drift_f"])))
         if key == "fig5" and "fig5_peak" in R:
             pk = R["fig5_peak"]
             w(" Second peak: the mean of G over r0 ± %.2g r_s less the mean over the flanks %.2g–%.2g r_s either side, "
-              "per seed: %s." % (PEAK_HALF_RS, FLANK_IN_RS, FLANK_OUT_RS, fmt_ms(pk["height"])))
+              "per seed: %s. With flanks of equal width either side this is the height above the straight line "
+              "between them; the inner flank lies in the tail of the contact peak (G above 1 there), so the "
+              "baseline at r0 is higher than G would be there without a second peak, and the height errs small."
+              % (PEAK_HALF_RS, FLANK_IN_RS, FLANK_OUT_RS, fmt_ms(pk["height"])))
         w("\n![%s](%s/%s-gr.png)\n" % (key, rel, key))
         if key in ("fig3c", "fig3c-small-rs") and g["fit"]:
             w("![%s ln G](%s/%s-logG.png)\n" % (key, rel, key))
@@ -1317,10 +1329,17 @@ def report(args, R, counts):
             w("| %g | %s | %s | %d |" % (r["F"] * 1e3, fmt_ms(r["v"]), fmt_ms(r["T_FD"]), r["n"]))
         if d["fit"]:
             b, be, chi2, dof, p = d["fit"]
-            w("\nLinear response: v = F / k_drag through the origin, k_drag = %s kg/s, χ² = %.2f for %d dof "
-              "(p = %.2g; a small p means v_term is not proportional to F at these forces). D of the unforced "
-              "sphere %s m²/s; T_FD from the fit %s J.\n"
-              % (fmt(1 / b, be / b ** 2), chi2, dof, p, fmt_ms(d["D0"]) if d["D0"] else "n/a", fmt_ms(d["T_FD_fit"])))
+            p_res = math.erfc(Z_RESOLVED / math.sqrt(2))
+            lin = ("v_term is not proportional to F at these forces (p below %.1f %%): T_FD from the fit mixes in "
+                   "the nonlinear response, compare the per-force T_FD above" % (100 * p_res) if fin(p) and p < p_res
+                   else "consistent with linear response at these forces" if fin(p) else "no test (no dof)")
+            v0 = d.get("v0")
+            w("\nLinear response: v = F / k_drag through the origin, weighted by the seeds' errors, k_drag = %s kg/s, "
+              "χ² = %.2f for %d dof (p = %.2g, approximate: the weights are estimated from the seeds): %s. The "
+              "unforced sphere's drift v_term %s m/s (0 expected). D of the unforced sphere %s m²/s; T_FD = D k_drag "
+              "from the fit %s J.\n"
+              % (fmt(1 / b, be / b ** 2), chi2, dof, p, lin, fmt_ms(v0) if v0 else "n/a",
+                 fmt_ms(d["D0"]) if d["D0"] else "n/a", fmt_ms(d["T_FD_fit"])))
         else:
             w("\nToo few forces for the linear-response fit.\n")
         w("![msd](%s/fig4b-msd-drift.png)\n![vterm](%s/fig4b-vterm.png)\n" % (rel, rel))
@@ -1333,7 +1352,7 @@ def report(args, R, counts):
         for r in rows:
             w("| %g | %s | %s | %s | %s | %s | %s | %s | %s | %d |" % (r["rho"], fmt_ms(r["T_dep"]), fmt_ms(r["T_dep_slab"]),
               fmt_ms(r["T_dep_acc"]),
-              fmt_ms(r["T_s"]), fmt_ms(r["T_L"]), fmt_ms(r["T_FD"]), fmt_ms(r["P_over_T"]), fmt_ms(r["drift_T_L"]), r["n"]))
+              fmt_ms(r["T_s"]), fmt_ms(r["T_L"]), fmt_ms(r["T_FD"]), fmt_ms(r["P_over_T"]), drift_txt(r["drift_T_L"]), r["n"]))
         w("\nT_L drift: the second half of the samples' mean T_L against the first half's, relative (stationarity).")
         vf = rows[0]["vol_factors"] or (float("nan"), float("nan"))
         w("\nThe volume convention: the core's virial pressure divides by the box volume L_x L_y h; the small "
