@@ -1132,11 +1132,13 @@ def report(args, R, counts):
         txt = ("%s: f %s → %s, n_LL %s → %s, half the rise of f at %s s%s%s" %
                (seeds_of(counts, "fig2", f2["n"]), fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
                 fmt_ms(f2["f_t_half"]), " (f %s)" % "; ".join(cav) if cav else "", ctrl))
-        w("| Segregation by depletion: large spheres from a random start form a compact cluster, which the controls "
-          "without small spheres do not (Fig. 2) | %s | %s | %s |"
+        w("| Segregation by depletion: large spheres from a random start cluster (the paper's Fig. 2: one compact "
+          "cluster; the plateau of f says how much of them), and the controls without small spheres do not | "
+          "%s | %s | %s |"
           % (txt, verdict(ok, part, rise[1]), depends(R, ("n_rise",), "box size, the random start")))
     else:
-        w("| Segregation: large spheres from a random start form a compact cluster (Fig. 2) | %s | %s | |" % (NOT_RUN, NOT_RUN))
+        w("| Segregation by depletion: large spheres from a random start cluster (Fig. 2), and the controls without "
+          "small spheres do not | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 2 peak width
     for key, claim in (("fig3b", "Peak width and shape of G_LL from the AO form exp(−V_ex P/T) (Fig. 3b)"),
                        ("fig3c-small-rs", "The same agreement with r_s reduced by 60 % (Fig. 3c text)")):
@@ -1413,7 +1415,9 @@ def report(args, R, counts):
                                                            max(zs["n_rise"]) if zs["n_rise"] else float("nan")))
     w("\nWhich friction knob acts: with γ_t = 0.5 γ_n the regularised Coulomb force min(γ_t |v_t|, μ|F_n|) is "
       "capped by μ|F_n| only in fast sliding contacts, so γ_t/γ_n may set the friction where μ does not. "
-      "The largest |z| from the reference row in each scan: %s.\n" % ("; ".join(knob) if knob else NOT_RUN))
+      "The largest |z| from the reference row in each scan (resolved beyond about %.2g at 4 seeds a row): %s. "
+      "These are the default.ini scene's numbers; the knob that acts there need not be the one that acts in "
+      "each figure's scene.\n" % (z_needed(6), "; ".join(knob) if knob else NOT_RUN))
     return "\n".join(L) + "\n"
 
 
