@@ -46,10 +46,11 @@ SMOOTH_WINDOW_S = 2.0
 FROZEN_FRACTION = 1e-3
 # Time bins of the ensemble-mean series [s].
 SERIES_BIN_S = 0.5
-# Peak width or linear response within this relative distance of the model:
-# "holds in part" when not within Z_RESOLVED errors.
+# The peak width agrees with the AO form when width/AO - 1 is within this,
+# its whole resolved interval for "holds" (verdict_within).
 PART_TOLERANCE = 0.2
-# |kurtosis - 3| below this: "approximately Gaussian" (the paper's words).
+# |kurtosis - 3| below this: "approximately Gaussian" (the paper's words),
+# its whole resolved interval for "holds" (verdict_within).
 GAUSS_KURTOSIS_TOL = 0.15
 # The second peak (Fig. 5): the peak window is r0 +- PEAK_HALF_RS r_s around
 # r0 = 2 r_L + 2 r_s, the baseline the mean of the flanks from
@@ -1273,7 +1274,8 @@ def report(args, R, counts):
         c = R.get(name)
         if c:
             w("| %s | %s | %s | %s | %s | %s | %s | %s%s | %d |" % (name, fmt_ms(c["f_start"]), fmt_ms(c["f_plateau"]),
-              fmt_ms(c["n_start"]), fmt_ms(c["n_plateau"]), fmt_ms(c["n_rise"]), fmt_ms(c["n_t_half"]),
+              fmt_ms(c["n_start"]), fmt_ms(c["n_plateau"]), fmt_ms(c["n_rise"]),
+              ("≥ " if any("not plateaued" in x for x in cluster_caveats(c, "n")) else "") + fmt_ms(c["n_t_half"]),
               fmt_ms(c["T_L_plateau"]), " (frozen)" if f2 and c is not f2 and frozen(c, f2) else "", c["n"]))
         else:
             w("| %s | %s | | | | | | | 0 |" % (name, NOT_RUN))

@@ -6,8 +6,14 @@
 # are 0.5/0.6/0.7 (mean 0.600, standard error 0.058) and half the rise is
 # reached at 9, 10, 11 s (mean 10, se 0.58). Seed 4 failed (its manifest
 # says so, its series plateaus at 5.0): it must not be counted. Fig. 3b has
-# no runs: its rows must say "not run". Then the analysis' numerics against
-# known values, and every repro-*.ini against --list. Needs the built
+# no runs: its rows must say "not run". The rows say how many of the
+# sweep's seeds they had; a resolved rise without a control, or with a
+# control without small spheres that clusters as much, is only "holds in
+# part". Then the analysis' numerics against known values (chi^2 and
+# Student's t tails, the AO fit, the error of the seed-mean fit from the
+# seeds, verdicts that need an error able to tell, plateau caveats, the
+# volume conventions of T_dep, the whole report on synthetic results of
+# every part), and every repro-*.ini against --list. Needs the built
 # vlayer-headless (for --sweep --list) and python3; a few seconds.
 set -u
 cd "$(dirname "$0")/.." || exit 2
