@@ -651,21 +651,29 @@ def write_gr_table(outdir, name, g):
 
 
 def second_peak(g):
-    """Height of G at r0 = 2 r_L + 2 r_s above the flanks' baseline, per seed,
-    then mean and standard error over seeds."""
+    """Height of G at r0 = 2 r_L + 2 r_s above the local baseline, per seed,
+    then mean and standard error over seeds. The baseline is the level of the
+    outer flank (FLANK_IN_RS..FLANK_OUT_RS r_s beyond r0) plus the contact
+    peak's tail, G_AO(r) - 1 with the seed-mean fit's P/T (0 from r0 on): the
+    inner side of r0 lies on that tail, so a flank there would raise the
+    baseline by the contact peak and hide a second one."""
     rl, rs = g["rl"], g["rs"]
     r0 = 2 * rl + 2 * rs
-    hs, pos = [], []
+    a = g["fit"][0] if g.get("fit") else 0.0
+    tail = lambda ri: math.exp(a * overlap_volume(ri, rl, rs)) - 1 if ri > 2 * rl else 0.0
+    hs = []
     for t in g["tasks"]:
         c, _ = read_table(os.path.join(t.dir, "gr.tsv"))
         r, G = c["r_m"], c["G_LL"]
-        win = [gi for ri, gi in zip(r, G) if abs(ri - r0) <= PEAK_HALF_RS * rs]
-        fl = [gi for ri, gi in zip(r, G) if FLANK_IN_RS * rs <= abs(ri - r0) <= FLANK_OUT_RS * rs]
+        win = [gi - tail(ri) for ri, gi in zip(r, G) if abs(ri - r0) <= PEAK_HALF_RS * rs]
+        fl = [gi for ri, gi in zip(r, G) if FLANK_IN_RS * rs <= ri - r0 <= FLANK_OUT_RS * rs]
         if win and fl:
             hs.append(sum(win) / len(win) - sum(fl) / len(fl))
-    # where the seed-mean G peaks within +- r_s of r0
-    near = [(m, ri) for ri, (m, _, _) in zip(g["r"], g["G"]) if abs(ri - r0) <= rs]
-    rpk = max(near)[1] if near else float("nan")
+    # where the seed-mean G less the contact peak's tail peaks within the inner
+    # edge of the outer flank on either side of r0
+    mid = [(m - tail(ri), ri) for ri, (m, _, _) in zip(g["r"], g["G"])
+           if abs(ri - r0) < FLANK_IN_RS * rs and fin(m)]
+    rpk = max(mid)[1] if mid else float("nan")
     return {"height": mean_se(hs), "r0": r0, "r_peak": rpk}
 
 
@@ -1229,7 +1237,7 @@ def report(args, R, counts):
         zn = z_needed(h[2] - 1)
         ok = fin(zz) and zz > zn and near
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s: height above the local baseline %s "
-          "(%.1f σ); the seed-mean G peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | %s |"
+          "(%.1f σ); the seed-mean G less the contact peak's AO tail peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | %s |"
           % (seeds_of(counts, "fig5", R["fig5"]["n"]), fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > zn, h[1]),
              depends(R, ("G_contact",), "the peak and flank windows")))
     else:
@@ -1313,10 +1321,11 @@ def report(args, R, counts):
           % (drift_txt(g["drift_T_L"]), drift_txt(g["drift_T_s"]), drift_txt(g["drift_f"])))
         if key == "fig5" and "fig5_peak" in R:
             pk = R["fig5_peak"]
-            w(" Second peak: the mean of G over r0 ± %.2g r_s less the mean over the flanks %.2g–%.2g r_s either side, "
-              "per seed: %s. With flanks of equal width either side this is the height above the straight line "
-              "between them; the inner flank lies in the tail of the contact peak (G above 1 there), so the "
-              "baseline at r0 is higher than G would be there without a second peak, and the height errs small."
+            w(" Second peak: per seed, the mean over r0 ± %.2g r_s of G less the contact peak's tail (the AO curve "
+              "of the seed-mean fit, less 1), less the mean of G over the outer flank %.2g–%.2g r_s beyond r0: %s. "
+              "The AO curve of Eq. 2 is 1 from r0 on; a flank inside r0 would sit on the contact peak and hide a "
+              "second one (a bump of 0.5 at r0 over an AO peak of P/T 4e7 m⁻³ measured below 0 that way). Where the "
+              "fit misses the tail, the miss enters the height: read it with the fit's χ²/dof above."
               % (PEAK_HALF_RS, FLANK_IN_RS, FLANK_OUT_RS, fmt_ms(pk["height"])))
         w("\n![%s](%s/%s-gr.png)\n" % (key, rel, key))
         if key in ("fig3c", "fig3c-small-rs") and g["fit"]:

@@ -188,6 +188,28 @@ cl = r.cluster_part(flat)
 cav = r.cluster_caveats(cl, "f")
 if any("not plateaued" in c for c in cav) or not any("1 of 4 seeds never rose" in c for c in cav):
     bad.append("plateaued seeds with one that never rose: caveats %r" % (cav,))
+# the second peak: an AO contact peak plus a Gaussian bump at 2 r_L + 2 r_s
+# is found there; the AO peak alone is no second peak (its maximum between
+# the flanks above their line is not at r0, its height not above 0)
+def peak_of(bump):
+    gg = [(math.exp(a * r.overlap_volume(x, rl, rs)) + bump * math.exp(-((x - 2 * rl - 2 * rs) / (0.15 * rs)) ** 2))
+          if x > 2 * rl else 0.0 for x in rr]
+    dd = os.path.join(td, "pk%g" % bump)
+    os.makedirs(dd)
+    with open(os.path.join(dd, "gr.tsv"), "w") as f:
+        f.write("# r_m G_LL G_LL_err\n")
+        for x, gx in zip(rr, gg):
+            f.write("%.10g %.10g 0.01\n" % (x, gx))
+    t_ = r.Task("-", 1, dd)
+    return r.second_peak({"rl": rl, "rs": rs, "tasks": [t_, t_], "r": rr, "G": [(gx, 0.01, 2) for gx in gg],
+                          "fit": (a, 0.0, 0.0, 1)})
+# the bump's mean over r0 +- 0.3 r_s: 0.5 sqrt(pi) 0.15 / 0.6 erf(2) = 0.22
+pk = peak_of(0.5)
+if not (abs(pk["r_peak"] - pk["r0"]) <= r.PEAK_HALF_RS * rs and abs(pk["height"][0] - 0.22) < 0.03):
+    bad.append("a bump at 2r_L + 2r_s: peak at %r (r0 %r), height %r" % (pk["r_peak"], pk["r0"], pk["height"]))
+pk = peak_of(0.0)
+if abs(pk["height"][0]) > 0.01:
+    bad.append("the AO peak alone: a second peak of height %r" % (pk["height"],))
 # the whole report on synthetic results of every part (the study's analysis
 # must not fail on a path the sweep above does not reach)
 import argparse
@@ -230,7 +252,7 @@ except Exception as e:
     import traceback
     bad.append("report on every part failed: " + traceback.format_exc().replace("\n", " | ")[-600:])
     doc = ""
-for want in ("| 0.036 |", "T_dep a strong function", "t_c (T_s, z", "Second peak: the mean", "× 1.353 for the slab"):
+for want in ("| 0.036 |", "T_dep a strong function", "t_c (T_s, z", "Second peak: per seed", "× 1.353 for the slab"):
     if doc and want not in doc:
         bad.append("the report on every part lacks %r" % want)
 import shutil
