@@ -53,8 +53,9 @@ PART_TOLERANCE = 0.2
 # its whole resolved interval for "holds" (verdict_within).
 GAUSS_KURTOSIS_TOL = 0.15
 # The second peak (Fig. 5): the peak window is r0 +- PEAK_HALF_RS r_s around
-# r0 = 2 r_L + 2 r_s, the baseline the mean of the flanks from
-# FLANK_IN_RS to FLANK_OUT_RS r_s on either side.
+# r0 = 2 r_L + 2 r_s, the baseline the mean of the outer flank from
+# FLANK_IN_RS to FLANK_OUT_RS r_s beyond r0 plus the contact peak's AO tail
+# (second_peak).
 PEAK_HALF_RS = 0.3
 FLANK_IN_RS = 0.6
 FLANK_OUT_RS = 1.2
