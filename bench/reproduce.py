@@ -1226,7 +1226,8 @@ def report(args, R, counts):
           "sphere, k_drag from the fit), T_L %s J, T_s %s J | %s | %s |"
           % (closest, n, differs, n, fmt_ms(d["T_FD_fit"]), fmt_ms(d["T_L0"]) if d["T_L0"] else "n/a",
              fmt_ms(d["T_s0"]) if d["T_s0"] else "n/a", verdict(ok, closest > n / 2 or differs > n / 2) if n else UNDECIDED,
-             depends(R, ("T_s", "T_L"), "the drag's linear response (the χ² of v_term ∝ F in the Fig. 4b section)")))
+             depends(R, ("T_s", "T_L"), "the drag's linear response, checked at ρ_s = 0.096 only (the Fig. 4b "
+                     "section); the Fig. 4c densities' T_FD is at one force, 2 mN; T_dep's volume convention")))
     else:
         w("| T_FD differs from T_dep and is closest to T_L (Fig. 4b, 4c) | %s | %s | |" % (NOT_RUN, NOT_RUN))
     # 7 second peak
