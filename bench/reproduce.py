@@ -1098,7 +1098,9 @@ def report(args, R, counts):
     w("| seeds per point | %s |" % ", ".join("%s %d" % (k, v[4]) for k, v in counts.items()))
     w("| errors | ± is the standard error of the mean over seeds (sample sd / √n); the peak width and P/T of the fit of "
       "the seed-mean G_LL use a jackknife over seeds; a bin's error is the larger of its seed scatter's and its "
-      "runs' own (docs/errors.md) |")
+      "runs' own (docs/errors.md). A run whose own error is flagged a lower bound (`X_err_lower_bound`) still "
+      "counts as one seed: the ± over seeds does not use the runs' own errors, except as that floor for G's bins; "
+      "a flag does say the run is shorter than its correlation time, so the counts of flagged seeds are given |")
     w("| wall time of the run | %s |" % ("%.0f s (this invocation of make reproduce, JOBS=%s)" % (args.wall_s, args.jobs)
                                         if args.wall_s else "n/a"))
     w("| the tasks' own wall times, summed | %.0f s (manifest.json `wall_s`: one thread each; of the last "
