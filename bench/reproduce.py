@@ -1391,9 +1391,9 @@ def report(args, R, counts):
       "averages over the whole run from the random start (no warmup), so they include the clustering transient: "
       "the rows compare like with like (same scene, seeds and length), they are not stationary values. z is the "
       "difference from the reference row (t_c = 100 µs, dt = t_c/10, Coulomb, γ_t/γ_n = 0.5, μ = μ_w = 0.2; the "
-      "same runs in every scan that holds it) in combined standard errors; the rows share their seeds' random "
-      "starts, so they are positively correlated and the combined error overstates the difference's error (|z| "
-      "errs small). A |z| is resolved beyond Student's t for Welch's degrees of freedom (%.2g at 4 seeds per "
+      "same runs in every scan that holds it) in combined standard errors, which takes the rows as independent; "
+      "where a seed's random start is the same in two rows, they are positively correlated, the combined error "
+      "overstates the difference's error and |z| errs small. A |z| is resolved beyond Student's t for Welch's degrees of freedom (%.2g at 4 seeds per "
       "row). n_LL rise is the plateau of the mean number of large neighbours less its start, the clustering "
       "measure; t_half its time to half the rise (a lower bound where the 15 s runs have not plateaued).\n"
       % z_needed(6))
