@@ -5,16 +5,20 @@
 # VL_SEEDS independent seeds (default 12) of a driven scene (default
 # presets/default.ini with VL_SET="large.volume_fraction=0.03": Fig. 3b's
 # densities in its 96 mm box, 9 large spheres, a layer that does not
-# segregate, so a run's averages are stationary) for VL_DURATION seconds
-# (default 21: 20 s of samples after the preset's 1 s warmup), run as
+# segregate, so a run's averages are stationary; samples 10 ms apart) for
+# VL_DURATION seconds (default 166: 165 s of samples after the preset's 1 s
+# warmup, enough for the large spheres' configuration, tau ~ 0.5 s, to reach
+# its plateau in most seeds: docs/errors.md), run as
 # VL_JOBS processes at a time (default 2). For T_s, T_L, P/T and G_LL at
-# contact, z_i = (x_i - mean) / err_i over the seeds must have a standard
-# deviation in [0.7, 1.5] (for 12 seeds and honest errors about 1.0 +- 0.2).
-# A quantity whose error every seed flags a lower bound (the runs are too
-# short for its plateau: about 180 correlation times are needed, see
-# docs/errors.md) is skipped, not passed, with the length it would need.
+# contact, z_i = (x_i - mean) / err_i over the seeds whose error is not
+# flagged a lower bound must have a standard deviation in [0.7, 1.5] (for 12
+# seeds and honest errors about 1.0 +- 0.2); a flagged error says it is too
+# small, so it is not held to it. A quantity that fewer than 8 seeds resolve
+# (the runs are too short for its plateau: about 180 correlation times are
+# needed, see docs/errors.md) is skipped, not passed, with the length it
+# would need.
 # Then one run far too short for its own estimate (VL_SHORT seconds, default
-# 2) must flag the P/T and G_LL errors as lower bounds. VL_PRESET picks another
+# 2) must flag the T_L, P/T and G_LL errors as lower bounds. VL_PRESET picks another
 # scene, VL_SET adds --set overrides (space-separated key=value); VL_REUSE=1
 # analyses the runs already in VL_OUT again.
 # Exit 0 when every check holds; the last line is "N passed, N failed".
@@ -22,13 +26,13 @@ set -u
 cd "$(dirname "$0")/.." || exit 2
 BUILD=${BUILD:-build}
 SEEDS=${VL_SEEDS:-12}
-DURATION=${VL_DURATION:-21}
+DURATION=${VL_DURATION:-166}
 SHORT=${VL_SHORT:-2}
 JOBS=${VL_JOBS:-2}
 PRESET=${VL_PRESET:-presets/default.ini}
 OUT=${VL_OUT:-$BUILD/validate}
 SETS=""
-for kv in ${VL_SET-large.volume_fraction=0.03}; do SETS="$SETS --set $kv"; done
+for kv in ${VL_SET-large.volume_fraction=0.03 measure.sample_every=1000}; do SETS="$SETS --set $kv"; done
 HL=$BUILD/vlayer-headless
 [ -x "$HL" ] || { echo "validate_seeds: $HL missing (make first)"; exit 2; }
 mkdir -p "$OUT"
@@ -69,33 +73,41 @@ def check(ok, what):
     else: failed += 1
 RUNS_PER_TAU = 180  # a plateau needs about this many correlation times (docs/errors.md)
 Z_LO, Z_HI = 0.7, 1.5  # std of z over the seeds
+MIN_RESOLVED = 8  # seeds with a plateau needed for the check (std of z then good to ~25 %)
 for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
     x = [r[key] for r in runs]
     e = [r[key + "_err"] for r in runs]
     tau = [r[key + "_tau_s"] for r in runs]
-    flagged = sum(1 for r in runs if r[key + "_err_lower_bound"])
+    lb = [bool(r[key + "_err_lower_bound"]) for r in runs]
+    flagged = sum(lb)
     if any(v is None for v in x + e):
         check(False, f"{key}: missing in a manifest")
         continue
     m = sum(x) / len(x)
     sd = math.sqrt(sum((v - m) ** 2 for v in x) / (len(x) - 1))
     z = [(v - m) / s for v, s in zip(x, e)]
-    zs = math.sqrt(sum(v * v for v in z) / (len(z) - 1))
+    zs_all = math.sqrt(sum(v * v for v in z) / (len(z) - 1))
+    # a flagged error is a lower bound and says so: the check is on the
+    # errors that claim to be right
+    zr = [v for v, f in zip(z, lb) if not f]
+    zs = math.sqrt(sum(v * v for v in zr) / (len(zr) - 1)) if len(zr) >= 2 else float("nan")
     mean_err = sum(e) / len(e)
     taus = [t for t in tau if t is not None]
     print(f"{key}: mean {m:.6g}, seed scatter {sd:.3g} ({100 * sd / abs(m):.2f} %), "
           f"mean reported err {mean_err:.3g} ({100 * mean_err / abs(m):.2f} %), "
-          f"tau {min(taus):.3g}..{max(taus):.3g} s, {flagged} of {len(runs)} flagged lower bound")
-    if flagged == len(runs):
+          f"tau {min(taus):.3g}..{max(taus):.3g} s, {flagged} of {len(runs)} flagged lower bound, "
+          f"std of z {zs_all:.3f} over all seeds")
+    if len(runs) - flagged < MIN_RESOLVED:
         skipped += 1
         need = RUNS_PER_TAU * max(taus) if taus else float("nan")
-        print(f"SKIP {key}: every seed flags its error a lower bound (std of z = {zs:.3f}): "
-              f"the runs are too short for its plateau; tau >= {max(taus):.3g} s needs more "
-              f"than {need:.0f} s of samples (VL_DURATION)")
+        print(f"SKIP {key}: {flagged} of {len(runs)} seeds flag their error a lower bound, "
+              f"fewer than {MIN_RESOLVED} have a plateau: the runs are too short for it; "
+              f"tau >= {max(taus):.3g} s needs more than {need:.0f} s of samples (VL_DURATION)")
         continue
-    check(Z_LO <= zs <= Z_HI, f"{key}: std of z = {zs:.3f} in [{Z_LO}, {Z_HI}]")
+    check(Z_LO <= zs <= Z_HI,
+          f"{key}: std of z = {zs:.3f} over the {len(zr)} seeds with a plateau, in [{Z_LO}, {Z_HI}]")
 s = json.load(open(f"{out}/short/manifest.json"))
-for key in ["P_over_T", "G_LL_contact"]:
+for key in ["T_L", "P_over_T", "G_LL_contact"]:
     check(s.get(key + "_err_lower_bound") is True,
           f"short run ({s['samples']} samples): {key}_err_lower_bound is {s.get(key + '_err_lower_bound')}")
 if skipped:
