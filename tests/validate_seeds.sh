@@ -99,10 +99,15 @@ for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
           f"std of z {zs_all:.3f} over all seeds")
     if len(runs) - flagged < MIN_RESOLVED:
         skipped += 1
+        # the slowest time an average waits for: its own, or the large
+        # spheres' configuration's (the floor, docs/errors.md)
+        taus += [r["configuration_n_LL_tau_s"] for r in runs
+                 if r.get("configuration_n_LL_tau_s") is not None]
         need = RUNS_PER_TAU * max(taus) if taus else float("nan")
         print(f"SKIP {key}: {flagged} of {len(runs)} seeds flag their error a lower bound, "
               f"fewer than {MIN_RESOLVED} have a plateau: the runs are too short for it; "
-              f"tau >= {max(taus):.3g} s needs more than {need:.0f} s of samples (VL_DURATION)")
+              f"tau >= {max(taus):.3g} s (its own or the configuration's) needs more than "
+              f"{need:.0f} s of samples (VL_DURATION)")
         continue
     check(Z_LO <= zs <= Z_HI,
           f"{key}: std of z = {zs:.3f} over the {len(zr)} seeds with a plateau, in [{Z_LO}, {Z_HI}]")
