@@ -336,7 +336,7 @@ vl_code vl_obs_get_gr_bin(const vl_world *w, int a, int b, size_t k, vl_obs_valu
  * quantities (vl__obs_cov's order: the bins, P, P_small), from their cross
  * sums level by level. */
 static vl_obs_value linear_error(const vl_world *w, const obs_layout *L, const double *coef,
-                                 double mean)
+                                 double mean, int floor_level)
 {
     const double *C = PTR(w, L->o_cov, double);
     const size_t m = L->cov_m, per = m * (m + 1) / 2;
@@ -351,7 +351,7 @@ static vl_obs_value linear_error(const vl_world *w, const obs_layout *L, const d
         m2[j] = sum;
     }
     vl_block_est est;
-    vl__block_estimate_floor(m2, 1, VL_BLOCK_LEVELS, head(w)->samples, vl__obs_floor(w, L), &est);
+    vl__block_estimate_floor(m2, 1, VL_BLOCK_LEVELS, head(w)->samples, floor_level, &est);
     return vl__obs_value(w, mean, &est);
 }
 
@@ -389,7 +389,7 @@ vl_code vl_obs_get_depletion(const vl_world *w, vl_obs_fit *out)
         double coef[VL_BLOCK_COV_MAX] = { 0 }, ct[VL_BLOCK_COV_MAX], ctt[VL_BLOCK_COV_MAX];
         for (size_t a = 0; a < m; a++) coef[a] = h[a] > 0.0 ? dc1[a] / h[a] : 0.0;
         coef[m] = coef[m + 1] = 0.0;
-        vl_obs_value f = linear_error(w, &L, coef, c1);
+        vl_obs_value f = linear_error(w, &L, coef, c1, floor_level);
         out->P_over_T_err_m3 = f.err;
         out->P_over_T_tau_s = f.tau_s;
         out->P_over_T_lower_bound = f.lower_bound;
@@ -399,8 +399,8 @@ vl_code vl_obs_get_depletion(const vl_world *w, vl_obs_fit *out)
         }
         ct[m + 1] = 1.0 / c1;
         ctt[m] = 1.0 / c1;
-        out->T_dep_J = linear_error(w, &L, ct, P.P_small_Pa.mean / c1);
-        out->T_dep_total_J = linear_error(w, &L, ctt, P.P_Pa.mean / c1);
+        out->T_dep_J = linear_error(w, &L, ct, P.P_small_Pa.mean / c1, floor_level);
+        out->T_dep_total_J = linear_error(w, &L, ctt, P.P_Pa.mean / c1, floor_level);
         /* a lower bound on P/T's error leaves T_dep's one too */
         out->T_dep_J.lower_bound |= f.lower_bound;
         out->T_dep_total_J.lower_bound |= f.lower_bound;

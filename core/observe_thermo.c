@@ -9,8 +9,9 @@ vl_code vl_obs_get_temperature(const vl_world *w, int k, vl_obs_temperature *out
 {
     obs_layout L;
     if (!layout_of(w, &L) || L.q_T < 0 || k < 0 || k >= L.ns) return VL_ERR_INPUT;
-    out->T_J = vl__obs_blocked(w, &L, L.q_T + 2 * k);
-    out->Tz_J = vl__obs_blocked(w, &L, L.q_T + 2 * k + 1);
+    const int floor_level = vl__obs_floor(w, &L);
+    out->T_J = vl__obs_blocked_floor(w, &L, L.q_T + 2 * k, floor_level);
+    out->Tz_J = vl__obs_blocked_floor(w, &L, L.q_T + 2 * k + 1, floor_level);
     return VL_OK;
 }
 
@@ -45,8 +46,9 @@ vl_code vl_obs_get_pressure(const vl_world *w, vl_obs_pressure *out)
 {
     obs_layout L;
     if (!layout_of(w, &L) || L.q_P < 0) return VL_ERR_INPUT;
-    out->P_Pa = vl__obs_blocked(w, &L, L.q_P);
-    out->P_small_Pa = vl__obs_blocked(w, &L, L.q_P + 1);
+    const int floor_level = vl__obs_floor(w, &L);
+    out->P_Pa = vl__obs_blocked_floor(w, &L, L.q_P, floor_level);
+    out->P_small_Pa = vl__obs_blocked_floor(w, &L, L.q_P + 1, floor_level);
     if (L.ns < 2) {
         const vl_obs_value nan = { NAN, NAN, NAN, NAN, 1 };
         out->P_small_Pa = nan;
