@@ -86,6 +86,7 @@ int hl_manifest_parse(const char *text, hl_manifest *m, char *msg, size_t msg_le
             if (!(p = json_string(p, val, sizeof val))) goto bad;
             if (!strcmp(key, "status")) snprintf(m->status, sizeof m->status, "%s", val);
             if (!strcmp(key, "final_hash")) snprintf(m->final_hash, sizeof m->final_hash, "%.23s", val);
+            if (!strcmp(key, "scene_hash")) snprintf(m->scene_hash, sizeof m->scene_hash, "%.23s", val);
         } else if (*p == '{' || *p == '[') {
             if (!(p = json_skip_nested(p))) goto bad;
         } else if (!strncmp(p, "null", 4)) {

@@ -302,6 +302,7 @@ static int write_manifest(FILE *f, const vl_world *w, const hl_result *r, const 
     fprintf(f, "  \"n_large\": %" PRId64 ",\n  \"n_small\": %" PRId64 ",\n", vl_scene_count(s, 0),
             s->n_species > 1 ? vl_scene_count(s, 1) : 0);
     fprintf(f, "  \"final_hash\": \"%016" PRIx64 "\",\n", vl_world_hash(w));
+    fprintf(f, "  \"scene_hash\": \"%016" PRIx64 "\",\n", vl_scene_hash(s));
     json_num(f, "wall_s", r->wall_s, 1);
     json_num(f, "loop_s", r->loop_s, 1);
     fprintf(f, "  \"steps_this_process\": %" PRIu64 ",\n", r->steps_done);

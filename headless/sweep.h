@@ -112,6 +112,7 @@ typedef struct hl_manifest {
     double values[HL_MANIFEST_MAX_SCALARS];
     char status[64];
     char final_hash[24];
+    char scene_hash[24]; /* vl_scene_hash of the run's scene ("" in older manifests) */
 } hl_manifest;
 int hl_manifest_parse(const char *text, hl_manifest *m, char *msg, size_t msg_len);
 /* 0 for the scalars that say how and where a task ran, not what it computed

@@ -99,24 +99,31 @@ static void task_args(const sweep_ctx *c, const hl_sweep_task *t, hl_args *a)
     a->checkpoint_every_s = cl->checkpoint_every_s;
 }
 
-/* The last step of task t. */
-static int task_target(const sweep_ctx *c, const hl_sweep_task *t, uint64_t *target)
+/* The last step of task t and the hash of its scene (as a manifest writes it). */
+static int task_target(const sweep_ctx *c, const hl_sweep_task *t, uint64_t *target,
+                       char scene_hash[24])
 {
     char msg[HL_MSG_LEN];
     vl_scene sc;
     if (hl_sweep_task_scene(&c->s, t, c->preset_text, c->preset_path, 0, &sc, msg, sizeof msg))
         return hl_fail(HL_EXIT_INPUT, "%s", msg);
+    snprintf(scene_hash, 24, "%016" PRIx64, vl_scene_hash(&sc));
     hl_args a;
     task_args(c, t, &a);
     return hl_run_steps(&a, &sc, target) ? HL_EXIT_INPUT : 0;
 }
 
-typedef enum task_state { TS_MISSING, TS_PARTIAL, TS_DONE, TS_FAILED } task_state;
+/* TS_OTHER: a complete run of another scene than the task's now; listed with
+ * the failed ones (its numbers are not the task's, and it is not rerun over). */
+typedef enum task_state { TS_MISSING, TS_PARTIAL, TS_DONE, TS_FAILED, TS_OTHER } task_state;
 
 /* What a task's directory holds: a complete run (its manifest at the target
- * step with status ok), a failed one, a checkpoint, or nothing. */
-static task_state task_look(const hl_sweep_task *t, uint64_t target, hl_manifest *m, char *why,
-                            size_t why_len)
+ * step with status ok), a failed one, a checkpoint, or nothing. A run of
+ * another scene than the task's now (the sweep file or its preset edited
+ * since) is TS_OTHER: its numbers are not this task's. Manifests from
+ * before the scene hash was written are taken as they are. */
+static task_state task_look(const hl_sweep_task *t, uint64_t target, const char *scene_hash,
+                            hl_manifest *m, char *why, size_t why_len)
 {
     char path[sizeof t->dir + 16];
     snprintf(path, sizeof path, "%s/manifest.json", t->dir);
@@ -133,6 +140,12 @@ static task_state task_look(const hl_sweep_task *t, uint64_t target, hl_manifest
         if (strcmp(m->status, "ok")) {
             hl_sweep_say(why, why_len, "status %s (%s)", m->status, path);
             return TS_FAILED;
+        }
+        if (m->scene_hash[0] && strcmp(m->scene_hash, scene_hash)) {
+            hl_sweep_say(why, why_len, "the run in %s is of another scene (scene hash %s; the "
+                         "task's is %s now: the sweep file or its preset changed)", t->dir,
+                         m->scene_hash, scene_hash);
+            return TS_OTHER;
         }
         for (int i = 0; i < m->n; i++)
             if (!strcmp(m->names[i], "steps") && m->values[i] == (double)target) return TS_DONE;
@@ -170,20 +183,21 @@ static int cmd_task(sweep_ctx *c, hl_run *r)
     static hl_sweep_task t; /* r->a points into it */
     hl_sweep_task_get(s, (size_t)r->a.task, &t);
     uint64_t target;
-    int rc = task_target(c, &t, &target);
+    char scene_hash[24];
+    int rc = task_target(c, &t, &target, scene_hash);
     if (rc) return rc;
     static hl_manifest m;
     char why[HL_MSG_LEN];
     static char ckpt[sizeof t.dir + 16];
-    task_state st = task_look(&t, target, &m, why, sizeof why);
+    task_state st = task_look(&t, target, scene_hash, &m, why, sizeof why);
     if (st == TS_DONE) {
         printf("sweep %s task %zu (%s, seed %" PRIu64 "): complete in %s, final_hash %s\n", s->path,
                t.index, t.point_name, t.seed, t.dir, m.final_hash);
         return 0;
     }
-    if (st == TS_FAILED)
-        return hl_fail(HL_EXIT_NUMERIC, "sweep %s task %zu failed before: %s; remove %s to run it "
-                       "again", s->path, t.index, why, t.dir);
+    if (st == TS_FAILED || st == TS_OTHER)
+        return hl_fail(HL_EXIT_NUMERIC, "sweep %s task %zu%s: %s; remove %s to run it again",
+                       s->path, t.index, st == TS_FAILED ? " failed before" : "", why, t.dir);
     task_args(c, &t, &r->a);
     /* the task's directory belongs to the sweep: outputs of an unfinished
      * run there are replaced, its checkpoint continued */
@@ -326,10 +340,11 @@ static int cmd_aggregate(const sweep_ctx *c)
             size_t ti = p * ns + k;
             hl_sweep_task_get(s, ti, &t);
             uint64_t target;
-            if (task_target(c, &t, &target)) { rc = HL_EXIT_INPUT; goto done; }
+            char scene_hash[24];
+            if (task_target(c, &t, &target, scene_hash)) { rc = HL_EXIT_INPUT; goto done; }
             static hl_manifest m;
             char why[HL_MSG_LEN];
-            task_state st = task_look(&t, target, &m, why, sizeof why);
+            task_state st = task_look(&t, target, scene_hash, &m, why, sizeof why);
             state[ti] = (unsigned char)st;
             hash[ti][0] = '\0';
             if (st == TS_DONE) {
@@ -347,9 +362,9 @@ static int cmd_aggregate(const sweep_ctx *c)
                     if (col >= 0) val[(size_t)d * HL_MANIFEST_MAX_SCALARS + (size_t)col] = m.values[j];
                 }
             } else {
-                if (st == TS_FAILED)
-                    fprintf(stderr, "vlayer-headless: task %zu (%s, seed %" PRIu64 ") failed: %s\n",
-                            ti, t.point_name, t.seed, why);
+                if (st == TS_FAILED || st == TS_OTHER)
+                    fprintf(stderr, "vlayer-headless: task %zu (%s, seed %" PRIu64 ") %s: %s\n",
+                            ti, t.point_name, t.seed, st == TS_FAILED ? "failed" : "not counted", why);
                 incomplete = 1;
             }
         }
@@ -443,6 +458,7 @@ static int cmd_aggregate(const sweep_ctx *c)
             for (size_t k = 0, first = 1; k < ns; k++) {
                 task_state st = (task_state)state[p * ns + k];
                 if (st == TS_PARTIAL) st = TS_MISSING; /* interrupted: no result yet */
+                if (st == TS_OTHER) st = TS_FAILED;
                 if (st != of[l]) continue;
                 fprintf(f.f, "%s%" PRIu64, first ? "" : ", ", s->seeds[k]);
                 first = 0;
@@ -482,6 +498,7 @@ static int cmd_aggregate(const sweep_ctx *c)
             int first = 1;
             for (size_t k = 0; k < ns; k++) {
                 task_state st = (task_state)state[p * ns + k];
+                if (st == TS_OTHER) st = TS_FAILED;
                 if (st == TS_DONE || (st == TS_FAILED) != (l == 1)) continue;
                 fprintf(stderr, "%s%" PRIu64, first ? (l ? "; failed seeds " : "; missing seeds ") : ", ",
                         s->seeds[k]);

@@ -3,7 +3,8 @@
 # key), the expansion (--list: index, overrides, seed, directory; the grid in
 # file order), fig4c's tasks are exactly the fig4-rhos-* presets' scenes,
 # --task runs a task, skips a complete one and continues an interrupted one
-# to the uninterrupted hash, --aggregate's means and standard errors against
+# to the uninterrupted hash, refuses a complete run of another scene,
+# --aggregate's means and standard errors against
 # awk's from the manifests, missing seeds reported (exit 4), --slurm's script.
 # Run by tests/run.sh with BUILD set. One line per failed check, then
 # "N checks, N failed".
@@ -166,6 +167,22 @@ assert p['failed']==[3] and p['seeds_done']==[7] and p['n_seeds']==1 and p['miss
   && ok || bad "summary.json of a failed seed: $(tail -n 1 "$T/py.err")"
 "$H" --sweep "$T/grid.ini" --task 11 --quiet >/dev/null 2>"$T/stderr"
 [ $? = 3 ] && grep -q "failed before" "$T/stderr" && ok || bad "--task of a failed task: not exit 3: $(cat "$T/stderr")"
+
+# a complete run of another scene (its scene hash not the task's: the sweep
+# file or preset edited since): not counted, not run over, and said so
+m0="$("$H" --sweep "$T/grid.ini" --list | awk -F'\t' '$1 == 0 { print $4 }')/manifest.json"
+grep -q '"scene_hash": "[0-9a-f]\{16\}"' "$m0" && ok || bad "manifest without a scene_hash: $m0"
+sed 's/"scene_hash": "[0-9a-f]*"/"scene_hash": "0123456789abcdef"/' "$m0" >"$T/m0" && cp "$T/m0" "$m0"
+"$H" --sweep "$T/grid.ini" --aggregate >/dev/null 2>"$T/agg.err"
+rc=$?
+if [ "$rc" = 4 ] && grep -q "task 0 (.*, seed 7) not counted: the run in .* is of another scene (scene hash 0123456789abcdef" "$T/agg.err"; then ok
+else bad "--aggregate with a run of another scene: exit $rc, $(cat "$T/agg.err")"; fi
+python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['summary'][0]
+assert p['failed']==[7] and p['seeds_done']==[3] and p['n_seeds']==1, p" "$T/grid/summary.json" 2>"$T/py.err" \
+  && ok || bad "summary.json of a run of another scene: $(tail -n 1 "$T/py.err")"
+"$H" --sweep "$T/grid.ini" --task 0 --quiet >/dev/null 2>"$T/stderr"
+[ $? = 3 ] && grep -q "task 0: the run in .* is of another scene" "$T/stderr" && ok \
+  || bad "--task of a run of another scene: not exit 3: $(cat "$T/stderr")"
 
 # --------------------------------------------------------------- slurm
 "$H" --sweep "$T/grid.ini" --slurm --steps 900 --set contact.restitution=0.85 >"$T/job.sh" 2>"$T/stderr"
