@@ -922,11 +922,13 @@ def plots(outdir, have, R, log):
                    'b*x*1e-3 w l lc rgb "red" t "v = F / k_{drag}"\n' % have.get("drag_slope", 0))
         gnuplot(s, outdir, log)
     if ex("fig4c-temperatures.tsv"):
-        s = PNG + ('set output "fig4c-temperatures.png"\nset xlabel "T_{dep} [J]"; set ylabel "T [J]"\n'
-                   'set key top left\nset title "Fig. 4c: T_s, T_L, T_{FD} against T_{dep} (box volume)"\n'
-                   'plot "fig4c-temperatures.tsv" u 2:4:3:5 w xyerrorbars pt 5 lc rgb "black" t "T_s", '
-                   '"" u 2:6:3:7 w xyerrorbars pt 7 lc rgb "red" t "T_L", '
-                   '"" u 2:8:3:9 w xyerrorbars pt 9 lc rgb "dark-green" t "T_{FD}", x w l dt 2 lc rgb "gray" t "T = T_{dep}"\n')
+        # in units of 10^-6 J: gnuplot's own tic labels of a 10^-7 range are long decimals
+        s = PNG + ('set output "fig4c-temperatures.png"\nset xlabel "T_{dep} [10^{-6} J]"; set ylabel "T [10^{-6} J]"\n'
+                   'set key bottom right\nset title "Fig. 4c: T_s, T_L, T_{FD} against T_{dep} (box volume)"\n'
+                   'u = 1e6\nset xrange [0:*]; set yrange [0:*]\n'
+                   'plot "fig4c-temperatures.tsv" u ($2*u):($4*u):($3*u):($5*u) w xyerrorbars pt 5 lc rgb "black" t "T_s", '
+                   '"" u ($2*u):($6*u):($3*u):($7*u) w xyerrorbars pt 7 lc rgb "red" t "T_L", '
+                   '"" u ($2*u):($8*u):($3*u):($9*u) w xyerrorbars pt 9 lc rgb "dark-green" t "T_{FD}", x w l dt 2 lc rgb "gray" t "T = T_{dep}"\n')
         gnuplot(s, outdir, log)
 
 
