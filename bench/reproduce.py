@@ -1142,6 +1142,18 @@ def report(args, R, counts):
                 " and ".join(shared), "s" if len(shared) == 1 else "")
         elif ok and not tested:
             ok, ctrl = False, ctrl + "; no control tests that it is depletion"
+        # the frictionless control keeps the small spheres (depletion stays):
+        # it says how much the clustering owes to friction, not whether it is
+        # depletion
+        c = R.get("ctrl-frictionless")
+        if c:
+            zc = z_of(f2["n_rise"], c["n_rise"])
+            ctrl += "; frictionless spheres and plates (small spheres kept) n_LL rises %s%s" % (
+                fmt_ms(c["n_rise"]), " (mixture − control: %.1f σ): how much they cluster depends on friction"
+                % zc if fin(zc) and zc > z_needed(welch_dof(f2["n_rise"], c["n_rise"])) else
+                " (mixture − control: %.1f σ)" % zc if fin(zc) else "")
+        else:
+            ctrl += "; frictionless control %s" % NOT_RUN
         cav = cluster_caveats(f2, "f")
         txt = ("%s: f %s → %s, n_LL %s → %s, half the rise of f at %s s%s%s" %
                (seeds_of(counts, "fig2", f2["n"]), fmt_ms(f2["f_start"]), fmt_ms(f2["f_plateau"]), fmt_ms(f2["n_start"]), fmt_ms(f2["n_plateau"]),
@@ -1149,7 +1161,7 @@ def report(args, R, counts):
         w("| Segregation by depletion: large spheres from a random start cluster (the paper's Fig. 2: one compact "
           "cluster; the plateau of f says how much of them), and the controls without small spheres do not | "
           "%s | %s | %s |"
-          % (txt, verdict(ok, part, rise[1]), depends(R, ("n_rise",), "box size, the random start")))
+          % (txt, verdict(ok, part, rise[1]), depends(R, ("n_rise",), "friction (the frictionless control), box size, the random start")))
     else:
         w("| Segregation by depletion: large spheres from a random start cluster (Fig. 2), and the controls without "
           "small spheres do not | %s | %s | |" % (NOT_RUN, NOT_RUN))
