@@ -32,9 +32,13 @@
 #   sens-*          4 seeds x 15 s: t_c 25/50/100 us 3.4/1.7/0.9, dt/t_c 50/20/10
 #                   4.9/1.9/0.9, the other 13 points 1.5      ~1,700 s
 #   total ~14,700 CPU s: about 2 hours of wall time at JOBS=2 on two free cores,
-#   from the first seconds of each task. A whole fig2 task, alone on a core,
-#   took 515-525 s: 6.5 CPU s per simulated s, 1.5x its estimate (the clusters
-#   bring contacts): plan for more than the total, and far more on a shared host.
+#   from the first seconds of each task. Measured: a whole fig2 task, alone on a
+#   core, took 515-525 s (6.5 CPU s per simulated s, 1.5x its estimate: the
+#   clusters bring contacts); the whole study's tasks took 33,100 s of wall time
+#   summed (one thread each, two at a time on a 2-core host that other work
+#   shared: fig4c's 48 tasks 5,300 s, fig3c-small-rs 3,000 s, fig5 2,000 s,
+#   fig4b's 32 tasks 2,600 s, ctrl-frictionless 1,600 s), about 4.6 hours of
+#   wall time at JOBS=2: plan for that, and more on a shared host.
 # Cut to fit (the figure ensembles keep 8 seeds): the presets' 50-100 s runs
 # to 15-80 s, t_c = 50 us, dt = t_c/50 to t_c = 100 us, dt = t_c/10
 # (the sensitivity rows test that), r_s - 60 % in the 96 mm box for 3 s, the
