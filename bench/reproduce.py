@@ -1148,10 +1148,11 @@ def report(args, R, counts):
         c = R.get("ctrl-frictionless")
         if c:
             zc = z_of(f2["n_rise"], c["n_rise"])
-            ctrl += "; frictionless spheres and plates (small spheres kept) n_LL rises %s%s" % (
-                fmt_ms(c["n_rise"]), " (mixture − control: %.1f σ): how much they cluster depends on friction"
-                % zc if fin(zc) and zc > z_needed(welch_dof(f2["n_rise"], c["n_rise"])) else
-                " (mixture − control: %.1f σ)" % zc if fin(zc) else "")
+            ctrl += "; frictionless spheres and plates (small spheres kept) n_LL rises %s" % fmt_ms(c["n_rise"])
+            if fin(zc):
+                ctrl += " (mixture − control: %.1f σ)" % zc
+                if zc > z_needed(welch_dof(f2["n_rise"], c["n_rise"])):
+                    ctrl += ": how much they cluster depends on friction"
         else:
             ctrl += "; frictionless control %s" % NOT_RUN
         cav = cluster_caveats(f2, "f")

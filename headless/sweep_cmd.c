@@ -345,7 +345,8 @@ static int cmd_aggregate(const sweep_ctx *c)
             static hl_manifest m;
             char why[HL_MSG_LEN];
             task_state st = task_look(&t, target, scene_hash, &m, why, sizeof why);
-            state[ti] = (unsigned char)st;
+            /* a run of another scene is listed with the failed ones */
+            state[ti] = (unsigned char)(st == TS_OTHER ? TS_FAILED : st);
             hash[ti][0] = '\0';
             if (st == TS_DONE) {
                 int d = n_done[p]++;
@@ -458,7 +459,6 @@ static int cmd_aggregate(const sweep_ctx *c)
             for (size_t k = 0, first = 1; k < ns; k++) {
                 task_state st = (task_state)state[p * ns + k];
                 if (st == TS_PARTIAL) st = TS_MISSING; /* interrupted: no result yet */
-                if (st == TS_OTHER) st = TS_FAILED;
                 if (st != of[l]) continue;
                 fprintf(f.f, "%s%" PRIu64, first ? "" : ", ", s->seeds[k]);
                 first = 0;
@@ -498,7 +498,6 @@ static int cmd_aggregate(const sweep_ctx *c)
             int first = 1;
             for (size_t k = 0; k < ns; k++) {
                 task_state st = (task_state)state[p * ns + k];
-                if (st == TS_OTHER) st = TS_FAILED;
                 if (st == TS_DONE || (st == TS_FAILED) != (l == 1)) continue;
                 fprintf(stderr, "%s%" PRIu64, first ? (l ? "; failed seeds " : "; missing seeds ") : ", ",
                         s->seeds[k]);
