@@ -87,10 +87,14 @@ for p in $PARTS; do
   fi
   n=$(echo "$tasks" | wc -l)
   echo "reproduce: $p: $n tasks of $sweep ($(date -u +%H:%M:%S) UTC)"
+  # Every task is handed to the sweep tool, which skips a complete one at once and
+  # continues an interrupted or lengthened one (a longer duration in the sweep file)
+  # from its checkpoint; parallel's own --resume would skip a lengthened task,
+  # whose command line has not changed. The logs are appended to.
   # shellcheck disable=SC2086
-  echo "$tasks" | parallel --will-cite --joblog "$LOGS/$p.joblog" --resume-failed -j "$JOBS" \
+  echo "$tasks" | parallel --will-cite --joblog "+$LOGS/$p.joblog" -j "$JOBS" \
     "$H" --sweep "$sweep" $opts --task {} --threads 1 --checkpoint-every 300 --quiet \
-    '>' "$LOGS/$p-task-{}.log" '2>&1' || failed="$failed $p"
+    '>>' "$LOGS/$p-task-{}.log" '2>&1' || failed="$failed $p"
   # the summary (exit 4 while seeds are missing, as in quick mode: not an error here)
   "$H" --sweep "$sweep" $opts --aggregate >/dev/null 2>"$LOGS/$p-aggregate.log" || true
   [ -f "$R/$p/summary.tsv" ] && cp "$R/$p/summary.tsv" "$TABLES/$p-summary.tsv"
