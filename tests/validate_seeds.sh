@@ -31,40 +31,59 @@ SHORT=${VL_SHORT:-2}
 JOBS=${VL_JOBS:-2}
 PRESET=${VL_PRESET:-presets/default.ini}
 OUT=${VL_OUT:-$BUILD/validate}
+DEFAULT_SET="large.volume_fraction=0.03 measure.sample_every=1000"
 SETS=""
-for kv in ${VL_SET-large.volume_fraction=0.03 measure.sample_every=1000}; do SETS="$SETS --set $kv"; done
+for kv in ${VL_SET-$DEFAULT_SET}; do SETS="$SETS --set $kv"; done
 HL=$BUILD/vlayer-headless
 [ -x "$HL" ] || { echo "validate_seeds: $HL missing (make first)"; exit 2; }
 mkdir -p "$OUT"
 
-run_one() { # seed duration dir
-  # VL_REUSE=1: a run whose manifest exists is analysed again, not rerun
-  [ "${VL_REUSE:-0}" = 1 ] && [ -f "$3/manifest.json" ] && return 0
+# The seeds are the tasks of a sweep written here (the sweep tool's own
+# checkpoints make the long runs resumable): run this again and finished
+# seeds are kept, interrupted ones continue, and a longer VL_DURATION
+# continues every seed from where it ended. A sweep of other settings (preset,
+# VL_SET) is refused by the sweep tool: remove VL_OUT first.
+SWEEP=$OUT/validate.ini
+{
+  echo "# tests/validate_seeds.sh's seeds (written by it; edits are replaced)"
+  echo "[sweep]"
+  echo "preset = $PRESET"
+  echo "seeds = 1-$SEEDS"
+  echo "duration = $DURATION"
+  echo "out = $OUT"
+  echo "[set]"
+  for kv in ${VL_SET-$DEFAULT_SET}; do echo "${kv%%=*} = ${kv#*=}"; done
+} >"$SWEEP"
+
+run_short() { # seed duration dir: one plain run, far too short for its estimate
   rm -rf "$3"
   # shellcheck disable=SC2086 # VL_SET splits into its overrides
   "$HL" "$PRESET" $SETS --set run.seed="$1" --duration "$2" --threads 1 --out "$3" --quiet \
-    >"$3.log" 2>&1 || { echo "validate_seeds: seed $1 failed (see $3.log)"; return 1; }
+    >"$3.log" 2>&1 || { echo "validate_seeds: the short run failed (see $3.log)"; return 1; }
 }
 
 t0=$(date +%s)
-i=1
-while [ "$i" -le "$SEEDS" ]; do
-  j=0
-  while [ "$j" -lt "$JOBS" ] && [ "$i" -le "$SEEDS" ]; do
-    run_one "$i" "$DURATION" "$OUT/seed-$i" &
-    i=$((i + 1))
-    j=$((j + 1))
-  done
-  wait
-done
-run_one 1001 "$SHORT" "$OUT/short" || true
+if [ "${VL_REUSE:-0}" != 1 ]; then
+  # VL_JOBS tasks at a time; a task's exit status is in its log
+  seq 0 $((SEEDS - 1)) | xargs -P "$JOBS" -I{} sh -c \
+    '"$1" --sweep "$2" --task {} --threads 1 --checkpoint-every 300 --quiet >>"$3/task-{}.log" 2>&1 ||
+     echo "validate_seeds: task {} failed (see $3/task-{}.log)"' sh "$HL" "$SWEEP" "$OUT"
+  run_short 1001 "$SHORT" "$OUT/short" || true
+fi
 t1=$(date +%s)
 echo "validate_seeds: $SEEDS seeds of $PRESET, $DURATION s each, $JOBS at a time: $((t1 - t0)) s wall"
 
 python3 - "$OUT" "$SEEDS" <<'EOF'
 import json, math, sys
 out, seeds = sys.argv[1], int(sys.argv[2])
-runs = [json.load(open(f"{out}/seed-{i}/manifest.json")) for i in range(1, seeds + 1)]
+runs = []
+for i in range(1, seeds + 1):
+    try:
+        runs.append(json.load(open(f"{out}/base/seed-{i}/manifest.json")))
+    except OSError as e:
+        print(f"FAIL seed {i}: no manifest ({e.strerror}): its run did not finish")
+        print("0 passed, 1 failed")
+        sys.exit(1)
 passed = failed = skipped = 0
 def check(ok, what):
     global passed, failed
@@ -85,7 +104,7 @@ for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
         continue
     m = sum(x) / len(x)
     sd = math.sqrt(sum((v - m) ** 2 for v in x) / (len(x) - 1))
-    z = [(v - m) / s for v, s in zip(x, e)]
+    z = [(v - m) / s if s > 0 else math.inf for v, s in zip(x, e)]  # an error of 0 is flagged
     zs_all = math.sqrt(sum(v * v for v in z) / (len(z) - 1))
     # a flagged error is a lower bound and says so: the check is on the
     # errors that claim to be right
