@@ -224,9 +224,11 @@ stress: deps
 	$(Q)BUILD=$(BUILD) sh bench/stress.sh
 
 # The tasks of the sweep file SWEEP on JOBS cores with GNU parallel (joblog and
-# task logs in $(BUILD)/sweep-NAME/); the joblog lets a re-run redo only failed
-# or missing tasks (finished ones exit at once anyway, interrupted ones continue
-# from their checkpoints). Then the summary.
+# task logs in $(BUILD)/sweep-NAME/, appended to). Every task goes to the sweep
+# tool on a re-run: a finished one exits at once, an interrupted one continues
+# from its checkpoint, and so does one whose sweep file gained duration
+# (parallel's own --resume would skip it: its command line is the same).
+# Then the summary.
 JOBS ?= 2
 SWEEP_LOG = $(BUILD)/sweep-$(basename $(notdir $(SWEEP)))
 sweep: all
@@ -234,9 +236,9 @@ sweep: all
 	$(Q)test -n "$(SWEEP)" || { echo "usage: make sweep SWEEP=presets/sweeps/FILE.ini [JOBS=N]" >&2; exit 2; }
 	$(Q)mkdir -p $(SWEEP_LOG)
 	$(Q)$(BUILD)/vlayer-headless --sweep $(SWEEP) --list | cut -f1 | \
-	  parallel --will-cite --joblog $(SWEEP_LOG)/joblog --resume-failed -j $(JOBS) \
+	  parallel --will-cite --joblog +$(SWEEP_LOG)/joblog -j $(JOBS) \
 	  $(BUILD)/vlayer-headless --sweep $(SWEEP) --task {} --checkpoint-every 300 --quiet \
-	  '>' $(SWEEP_LOG)/task-{}.log
+	  '>>' $(SWEEP_LOG)/task-{}.log
 	$(Q)$(BUILD)/vlayer-headless --sweep $(SWEEP) --aggregate
 
 # The paper reproduced: every repro-*.ini sweep (JOBS at a time, resumable),
