@@ -27,7 +27,9 @@ command -v python3 >/dev/null 2>&1 || { echo "python3 missing"; exit 1; }
 T=$(mktemp -d "${TMPDIR:-/tmp}/vlayer-repro.XXXXXX") || exit 2
 trap 'rm -rf "$T"' EXIT INT TERM
 mkdir -p "$T/sweeps"
-sed 's/^seeds = .*/seeds = 1-4/' presets/sweeps/repro-fig2.ini >"$T/sweeps/repro-fig2.ini"
+# (80 s, the synthetic runs' length, whatever the study's file says)
+sed -e 's/^seeds = .*/seeds = 1-4/' -e 's/^duration = .*/duration = 80/' \
+  presets/sweeps/repro-fig2.ini >"$T/sweeps/repro-fig2.ini"
 cp presets/sweeps/repro-fig3b.ini "$T/sweeps/"
 
 # the synthetic task directories, where --list puts them
