@@ -242,7 +242,8 @@ vl_code vl_scene_check(const vl_scene *s, char *msg, size_t len)
                     s->ly_m, rmax, need);
     const vl_measure *m = &s->measure;
     const double half_box = 0.5 * fmin(s->lx_m, s->ly_m);
-    if (m->gr_rmax_m < m->gr_bin_m || m->gr_rmax_m > half_box)
+    /* only G(r) reads the range: a small box without it needs no gr_rmax */
+    if (m->gr != VL_GR_NONE && (m->gr_rmax_m < m->gr_bin_m || m->gr_rmax_m > half_box))
         return fail(msg, len, "measure.gr_rmax = %g m is out of range: allowed [%g, %g] m "
                     "(measure.gr_bin to half the box)", m->gr_rmax_m, m->gr_bin_m, half_box);
     if (m->gr != VL_GR_NONE && m->gr_rmax_m / m->gr_bin_m > VL_MAX_GR_BINS)

@@ -442,6 +442,22 @@ static void test_every_table_range_is_enforced_by_scene_check_of_a_c_scene(void 
     assert_non_null(strstr(msg, "measure.vdist_range = nan"));
 }
 
+/* measure.gr_rmax is held to half the box only when G(r) is measured: a box
+ * smaller than twice the default range runs without G(r) as it is. */
+static void test_gr_range_is_checked_only_when_gr_is_measured(void **state)
+{
+    (void)state;
+    char msg[VL_MSG_LEN];
+    vl_scene s = vl_scene_default();
+    s.lx_m = s.ly_m = 1.5 * s.measure.gr_rmax_m; /* half the box is below the range */
+    s.measure.gr = VL_GR_NONE;
+    s.measure.depletion_fit = false; /* it needs G(r) */
+    assert_int_equal(vl_scene_check(&s, msg, sizeof msg), VL_OK);
+    s.measure.gr = VL_GR_LL;
+    assert_int_equal(vl_scene_check(&s, msg, sizeof msg), VL_ERR_INPUT);
+    assert_non_null(strstr(msg, "measure.gr_rmax"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -455,6 +471,7 @@ int main(void)
         cmocka_unit_test(test_set_overrides_one_key_and_refuses_malformed_assignments),
         cmocka_unit_test(test_keys_list_names_every_key_the_writer_writes),
         cmocka_unit_test(test_every_table_range_is_enforced_by_scene_check_of_a_c_scene),
+        cmocka_unit_test(test_gr_range_is_checked_only_when_gr_is_measured),
         cmocka_unit_test(test_recorded_run_with_param_change_replays_to_same_hashes),
         cmocka_unit_test(test_recording_reader_refuses_damaged_text_naming_the_line),
     };
