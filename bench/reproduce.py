@@ -412,18 +412,26 @@ def cluster_stats(t, y):
     return {"start": y0, "plateau": yp, "drift": drift, "t_half": thalf}
 
 
-def cluster_part(tasks):
+def cluster_part(tasks, t_max=None):
     """Per-seed cluster statistics of f and n_LL, their means, and the
-    ensemble series on SERIES_BIN_S bins."""
+    ensemble series on SERIES_BIN_S bins; with t_max, of the series up to
+    t_max [s] only (a control's length: the mixture compared at matched
+    times). "t_end" is the shortest series' last time [s]."""
     per = []
     tlp = []  # T_L over the plateau window, per seed
     bins = {}
+    ends = []
     for t in tasks:
         p = os.path.join(t.dir, "series.tsv")
         if not os.path.exists(p):
             continue
         c, _ = read_table(p)
+        if t_max is not None:
+            keep = sum(1 for s_ in c.get("t_s", []) if s_ <= t_max)
+            c = {k: v[:keep] for k, v in c.items()}
         ts, f, n = c.get("t_s", []), c.get("seg_fraction", []), c.get("seg_neighbours", [])
+        if ts:
+            ends.append(ts[-1])
         sf, sn = cluster_stats(ts, f), cluster_stats(ts, n)
         if sf and sn:
             per.append((t.seed, sf, sn))
@@ -442,7 +450,8 @@ def cluster_part(tasks):
         fm = mean_se([a for a, _ in bins[k]])
         nm = mean_se([b for _, b in bins[k]])
         series.append(((k + 0.5) * SERIES_BIN_S, fm, nm))
-    res = {"n": len(per), "per_seed": per, "series": series, "T_L_plateau": mean_se(tlp)}
+    res = {"n": len(per), "per_seed": per, "series": series, "T_L_plateau": mean_se(tlp),
+           "t_end": min(ends) if ends else float("nan"), "tasks": tasks}
     for name, idx in (("f", 1), ("n", 2)):
         for q in ("start", "plateau", "drift"):
             res[name + "_" + q] = mean_se([p[idx][q] for p in per])
@@ -822,6 +831,15 @@ def drift_txt(t):
     return fmt_ms(t) + (" (resolved: still drifting)" if res else "")
 
 
+def matched(mix, ctrl):
+    """The mixture's cluster statistics over the control's time span (its
+    plateau window is then the control's: a longer mixture run is cut), and
+    a note saying so."""
+    if fin(ctrl["t_end"]) and ctrl["t_end"] < mix["t_end"] - SERIES_BIN_S:
+        return cluster_part(mix["tasks"], t_max=ctrl["t_end"]), " (both over their first %.0f s)" % ctrl["t_end"]
+    return mix, ""
+
+
 def frozen(ctrl, mix):
     """True when a control's large spheres have stopped moving horizontally."""
     a, b = ctrl["T_L_plateau"][0], mix["T_L_plateau"][0]
@@ -1128,14 +1146,15 @@ def report(args, R, counts):
             if not c:
                 ctrl += "; control %s %s" % (label, NOT_RUN)
                 continue
+            mix, span = matched(f2, c)
             ctrl += "; %s n_LL rises %s" % (label, fmt_ms(c["n_rise"]))
-            if frozen(c, f2):
+            if frozen(c, mix):
                 ctrl += " but that control is degenerate: its large spheres stop moving horizontally (T_L → 0)"
                 continue
-            zc = z_of(f2["n_rise"], c["n_rise"])
-            ctrl += " (mixture − control: %.1f σ)" % zc if fin(zc) else ""
+            zc = z_of(mix["n_rise"], c["n_rise"])
+            ctrl += " (mixture − control%s: %.1f σ)" % (span, zc) if fin(zc) else ""
             tested += 1
-            if not (fin(zc) and zc > z_needed(welch_dof(f2["n_rise"], c["n_rise"]))):
+            if not (fin(zc) and zc > z_needed(welch_dof(mix["n_rise"], c["n_rise"]))):
                 shared.append(cname)
         if ok and shared:
             ok, ctrl = False, ctrl + "; %s cluster%s as much: not shown to be depletion" % (
@@ -1147,11 +1166,12 @@ def report(args, R, counts):
         # depletion
         c = R.get("ctrl-frictionless")
         if c:
-            zc = z_of(f2["n_rise"], c["n_rise"])
+            mix, span = matched(f2, c)
+            zc = z_of(mix["n_rise"], c["n_rise"])
             ctrl += "; frictionless spheres and plates (small spheres kept) n_LL rises %s" % fmt_ms(c["n_rise"])
             if fin(zc):
-                ctrl += " (mixture − control: %.1f σ)" % zc
-                if zc > z_needed(welch_dof(f2["n_rise"], c["n_rise"])):
+                ctrl += " (mixture %s, mixture − control%s: %.1f σ)" % (fmt_ms(mix["n_rise"]), span, zc)
+                if zc > z_needed(welch_dof(mix["n_rise"], c["n_rise"])):
                     ctrl += ": how much they cluster depends on friction"
         else:
             ctrl += "; frictionless control %s" % NOT_RUN
@@ -1303,7 +1323,7 @@ def report(args, R, counts):
             w("| %s | %s | %s | %s | %s | %s | %s | %s%s | %d |" % (name, fmt_ms(c["f_start"]), fmt_ms(c["f_plateau"]),
               fmt_ms(c["n_start"]), fmt_ms(c["n_plateau"]), fmt_ms(c["n_rise"]),
               ("≥ " if any("not plateaued" in x for x in cluster_caveats(c, "n")) else "") + fmt_ms(c["n_t_half"]),
-              fmt_ms(c["T_L_plateau"]), " (frozen)" if f2 and c is not f2 and frozen(c, f2) else "", c["n"]))
+              fmt_ms(c["T_L_plateau"]), " (frozen)" if f2 and c is not f2 and frozen(c, matched(f2, c)[0]) else "", c["n"]))
         else:
             w("| %s | %s | | | | | | | 0 |" % (name, NOT_RUN))
     w("\nf is not comparable across different numbers of large spheres (the random start differs); n_LL is. "
