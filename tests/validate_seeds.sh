@@ -62,6 +62,20 @@ run_short() { # seed duration dir: one plain run, far too short for its estimate
     >"$3.log" 2>&1 || { echo "validate_seeds: the short run failed (see $3.log)"; return 1; }
 }
 
+# Runs of another build do not test this one: its binary's checksum is kept
+# beside the runs, and runs of another are removed (VL_REUSE=1 analyses them
+# as they are, and says so).
+sum=$(cksum <"$HL")
+if [ -f "$OUT/binary.cksum" ] && [ "$(cat "$OUT/binary.cksum")" != "$sum" ]; then
+  if [ "${VL_REUSE:-0}" = 1 ]; then
+    echo "validate_seeds: the runs in $OUT are of another build than $HL (VL_REUSE=1: analysed as they are)"
+  else
+    echo "validate_seeds: the runs in $OUT are of another build than $HL: removed, run again"
+    rm -rf "$OUT/base" "$OUT/short" "$OUT"/task-*.log
+  fi
+fi
+[ "${VL_REUSE:-0}" = 1 ] || echo "$sum" >"$OUT/binary.cksum"
+
 t0=$(date +%s)
 if [ "${VL_REUSE:-0}" != 1 ]; then
   # VL_JOBS tasks at a time; a task's exit status is in its log
@@ -72,6 +86,14 @@ if [ "${VL_REUSE:-0}" != 1 ]; then
 fi
 t1=$(date +%s)
 echo "validate_seeds: $SEEDS seeds of $PRESET, $DURATION s each, $JOBS at a time: $((t1 - t0)) s wall"
+# every seed must be a complete run of this sweep (its scene, its length,
+# status ok): the sweep tool's summary says so, or names the task that is not
+if ! "$HL" --sweep "$SWEEP" --aggregate >/dev/null 2>"$OUT/aggregate.log"; then
+  echo "FAIL the seeds are not all complete runs of $SWEEP ($OUT/aggregate.log):"
+  head -n 5 "$OUT/aggregate.log"
+  echo "0 passed, 1 failed"
+  exit 1
+fi
 
 python3 - "$OUT" "$SEEDS" <<'EOF'
 import json, math, sys
@@ -130,7 +152,11 @@ for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
         continue
     check(Z_LO <= zs <= Z_HI,
           f"{key}: std of z = {zs:.3f} over the {len(zr)} seeds with a plateau, in [{Z_LO}, {Z_HI}]")
-s = json.load(open(f"{out}/short/manifest.json"))
+try:
+    s = json.load(open(f"{out}/short/manifest.json"))
+except OSError as e:
+    s = {"samples": 0}
+    check(False, f"the short run has no manifest ({e.strerror})")
 for key in ["T_L", "P_over_T", "G_LL_contact"]:
     check(s.get(key + "_err_lower_bound") is True,
           f"short run ({s['samples']} samples): {key}_err_lower_bound is {s.get(key + '_err_lower_bound')}")
