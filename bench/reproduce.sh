@@ -20,29 +20,30 @@
 # The full study's cost, CPU seconds measured one task at a time at --threads 1
 # for 0.2-2 simulated s of each sweep (2-core host, load average 1.2-1.6),
 # scaled to the sweep files' seeds and lengths:
-#   fig2            8 x 80 s,  4.3 CPU s per simulated s     ~2,750 s
+#   fig2            8 x 160 s, 4.3 CPU s per simulated s     ~5,500 s
 #   ctrl-nosmall, ctrl-largeonly  8 x 80 s each, 0.13-0.15   ~  180 s
 #   ctrl-frictionless  4 x 80 s, 4.0                         ~1,300 s
 #   fig3b           8 x 30 s,  3.6                           ~  860 s
 #   fig3c (+4a)     8 x 30 s,  2.3                           ~  550 s
-#   fig3c-small-rs  8 x 3 s,   72 (10,900 spheres, t_c 50 us) ~1,750 s
+#   fig3c-small-rs  8 x 10 s,  72 (10,900 spheres, t_c 50 us) ~5,800 s
 #   fig4b           4 forces x 8 x 25 s, 2.3                 ~1,850 s
 #   fig4c           6 densities x 8 x 15 s, 2.0-5.4          ~2,650 s
 #   fig5            8 x 20 s,  7.2                           ~1,150 s
 #   sens-*          4 seeds x 15 s: t_c 25/50/100 us 3.4/1.7/0.9, dt/t_c 50/20/10
 #                   4.9/1.9/0.9, the other 13 points 1.5      ~1,700 s
-#   total ~14,700 CPU s: about 2 hours of wall time at JOBS=2 on two free cores,
-#   from the first seconds of each task. Measured: a whole fig2 task, alone on a
-#   core, took 515-525 s (6.5 CPU s per simulated s, 1.5x its estimate: the
-#   clusters bring contacts); the whole study's tasks took 33,100 s of wall time
-#   summed (one thread each, two at a time on a 2-core host that other work
-#   shared: fig4c's 48 tasks 5,300 s, fig3c-small-rs 3,000 s, fig5 2,000 s,
-#   fig4b's 32 tasks 2,600 s, ctrl-frictionless 1,600 s), about 4.6 hours of
-#   wall time at JOBS=2: plan for that, and more on a shared host.
+#   total ~21,500 CPU s: about 3 hours of wall time at JOBS=2 on two free cores,
+#   from the first seconds of each task. Measured, two tasks at a time on a
+#   2-core host that other work shared, one thread each: the joblogs' run
+#   times sum to 41,500 s (fig2 14,000 s, fig3c-small-rs 9,700 s, fig4c's 48
+#   tasks 5,300 s, fig4b's 32 tasks 2,600 s, fig5 2,000 s, fig3b 2,000 s,
+#   ctrl-frictionless 1,600 s), about 6 hours of wall time at JOBS=2; the
+#   last 80 s of a fig2 task took 440-520 s (5.5-6.5 CPU s per simulated s:
+#   the clusters bring contacts), the last 7 s of a fig3c-small-rs task
+#   780-890 s. Plan for 6 hours, and more on a shared host.
 # Cut to fit (the figure ensembles keep 8 seeds): the presets' 50-100 s runs
-# to 15-80 s, t_c = 50 us, dt = t_c/50 to t_c = 100 us, dt = t_c/10
-# (the sensitivity rows test that), r_s - 60 % in the 96 mm box for 3 s, the
-# frictionless control and the sensitivity rows to 4 seeds.
+# to 15-80 s (fig2 160 s), t_c = 50 us, dt = t_c/50 to t_c = 100 us,
+# dt = t_c/10 (the sensitivity rows test that), r_s - 60 % in the 96 mm box for
+# 10 s, the frictionless control and the sensitivity rows to 4 seeds.
 set -eu
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
