@@ -14,7 +14,7 @@
 # flagged a lower bound must have a standard deviation in [0.7, 1.5] (for 12
 # seeds and honest errors about 1.0 +- 0.2); a flagged error says it is too
 # small, so it is not held to it. A quantity that fewer than 8 seeds resolve
-# (the runs are too short for its plateau: about 180 correlation times are
+# (the runs are too short for its plateau: 180-360 correlation times are
 # needed, see docs/errors.md) is skipped, not passed, with the length it
 # would need.
 # Then one run far too short for its own estimate (VL_SHORT seconds, default
@@ -112,7 +112,7 @@ def check(ok, what):
     print(("ok   " if ok else "FAIL ") + what)
     if ok: passed += 1
     else: failed += 1
-RUNS_PER_TAU = 180  # a plateau needs about this many correlation times (docs/errors.md)
+RUNS_PER_TAU = 360  # a plateau may need up to this many correlation times (docs/errors.md)
 Z_LO, Z_HI = 0.7, 1.5  # std of z over the seeds
 MIN_RESOLVED = 8  # seeds with a plateau needed for the check (std of z then good to ~25 %)
 for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
