@@ -831,6 +831,17 @@ def drift_txt(t):
     return fmt_ms(t) + (" (resolved: still drifting)" if res else "")
 
 
+def still_changing(g):
+    """A note when a G(r) part's layer was not stationary over its samples:
+    its cluster fraction or T_L resolved from 0 between the halves."""
+    parts = []
+    for key, name in (("drift_f", "cluster fraction"), ("drift_T_L", "T_L")):
+        t = g.get(key)
+        if t and fin(t[0]) and fin(t[1]) and abs(t[0]) > z_needed(t[2] - 1) * t[1]:
+            parts.append("%s %+.0f ± %.0f %%" % (name, 100 * t[0], 100 * t[1]))
+    return ", ".join(parts)
+
+
 def matched(mix, ctrl):
     """The mixture's cluster statistics over the control's time span (its
     plateau window is then the control's: a longer mixture run is cut), and
@@ -1193,10 +1204,13 @@ def report(args, R, counts):
         if g and g["fit"]:
             wr = g["width_ratio"]
             chi = g["fit"][2] / g["fit"][3] if g["fit"][3] > 0 else float("nan")
+            moving = still_changing(g)
             w("| %s | %s: half-excess width / AO's %s; fit of the seed-mean G: P/T %s m⁻³, χ²/dof %.2f (%d dof); "
-              "P/T per seed %s m⁻³ | %s | %s |"
+              "P/T per seed %s m⁻³%s | %s%s | %s |"
               % (claim, seeds_of(counts, key, g["n"]), fmt_ms(wr), fmt(g["fit"][0], g["fit"][1]), chi, g["fit"][3], fmt_ms(g["P_over_T"]),
+                 "; not stationary: second half against first, %s" % moving if moving else "",
                  verdict_within(wr[0] - 1, wr[1], PART_TOLERANCE, g["n"] - 1),
+                 " (of a layer still changing)" if moving else "",
                  depends(R, ("G_contact", "P_over_T"), "the 2-D projection of G, the bin width")))
         elif g:
             w("| %s | %d seeds ran, but no bin of the fit window has pairs (runs too short) | undecided | |"
@@ -1275,9 +1289,12 @@ def report(args, R, counts):
         near = abs(pk["r_peak"] - pk["r0"]) <= PEAK_HALF_RS * R["fig5"]["rs"]
         zn = z_needed(h[2] - 1)
         ok = fin(zz) and zz > zn and near
+        moving = still_changing(R["fig5"])
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s: height above the local baseline %s "
-          "(%.1f σ); the seed-mean G less the contact peak's AO tail peaks at %.2f mm (2r_L + 2r_s = %.2f mm) | %s | %s |"
-          % (seeds_of(counts, "fig5", R["fig5"]["n"]), fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3, verdict(ok, fin(zz) and zz > zn, h[1]),
+          "(%.1f σ); the seed-mean G less the contact peak's AO tail peaks at %.2f mm (2r_L + 2r_s = %.2f mm)%s | %s%s | %s |"
+          % (seeds_of(counts, "fig5", R["fig5"]["n"]), fmt_ms(h), zz, pk["r_peak"] * 1e3, pk["r0"] * 1e3,
+             "; not stationary: second half against first, %s" % moving if moving else "",
+             verdict(ok, fin(zz) and zz > zn, h[1]), " (of a layer still changing)" if moving else "",
              depends(R, ("G_contact",), "the peak and flank windows")))
     else:
         w("| A second peak of G_LL at r = 2r_L + 2r_s at high ρ_s (Fig. 5) | %s | %s | |" % (NOT_RUN, NOT_RUN))
@@ -1289,7 +1306,9 @@ def report(args, R, counts):
       "not resolved or no control tests it. The peak-width and Gaussian rows *hold* when the whole interval value "
       "± (threshold × error) of width/AO − 1 (kurtosis − 3) lies within %g (%g), *do not* when it lies wholly "
       "beyond, *hold in part* when the value is within but its interval is not, and are *undecided* otherwise: "
-      "agreement within a large error is not agreement. T_dep *holds* when its rise from the lowest to the "
+      "agreement within a large error is not agreement; *of a layer still changing*: the part's cluster fraction or "
+      "T_L differs between the second and the first half of the samples, resolved (the verdict is then of a layer "
+      "that had not reached its steady state). T_dep *holds* when its rise from the lowest to the "
       "highest ρ_s is resolved, and resolved beyond T_s's and T_L's, *in part* when it rises. T_FD *holds* when "
       "at every density it is closest to T_L and resolved from T_dep, *in part* when either is so at more than "
       "half. The second peak *holds* when its height is resolved and the seed-mean G peaks within %g r_s of "
