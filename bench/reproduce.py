@@ -41,6 +41,9 @@ START_WINDOW_S = 1.0
 PLATEAU_FRACTION = 1.0 / 3.0
 # Centred running mean for the time to half the plateau [s].
 SMOOTH_WINDOW_S = 2.0
+# Runs whose last samples are this close [s] cover the same span (matched):
+# a few sample spacings.
+MATCH_TOL_S = 0.1
 # A control whose large spheres' horizontal temperature over the plateau window
 # is below this fraction of the mixture's (fig2) has stopped moving: "frozen".
 FROZEN_FRACTION = 1e-3
@@ -485,7 +488,7 @@ def write_cluster_tables(outdir, name, cl):
                 "# mean and standard error over %d seeds in %.2g s bins\n" % (name, cl["n"], SERIES_BIN_S))
         f.write("# t_s f f_se n_LL n_LL_se n_seeds\n")
         for t, fm, nm in cl["series"]:
-            f.write("%.4g %.6g %.6g %.6g %.6g %d\n" % (t, fm[0], fm[1], nm[0], nm[1], fm[2]))
+            f.write("%.6g %.6g %.6g %.6g %.6g %d\n" % (t, fm[0], fm[1], nm[0], nm[1], fm[2]))
     with open(os.path.join(outdir, name + "-seeds.tsv"), "w") as f:
         f.write("# %s per seed: start (first %.3g s), plateau (last %.3g of the run), drift over the\n"
                 "# plateau window, time from the start to half the rise (centred %.3g s running mean)\n"
@@ -843,12 +846,14 @@ def still_changing(g):
 
 
 def matched(mix, ctrl):
-    """The mixture's cluster statistics over the control's time span (its
-    plateau window is then the control's: a longer mixture run is cut), and
-    a note saying so."""
-    if fin(ctrl["t_end"]) and ctrl["t_end"] < mix["t_end"] - SERIES_BIN_S:
-        return cluster_part(mix["tasks"], t_max=ctrl["t_end"]), " (both over their first %.0f s)" % ctrl["t_end"]
-    return mix, ""
+    """The mixture's and the control's cluster statistics over their common
+    time span (the longer run is cut, so both plateau windows are the last
+    third of the same span), and a note saying so when one was cut."""
+    if not (fin(ctrl["t_end"]) and fin(mix["t_end"])) or abs(ctrl["t_end"] - mix["t_end"]) <= MATCH_TOL_S:
+        return mix, ctrl, ""
+    span = min(ctrl["t_end"], mix["t_end"])
+    cut = lambda r: r if r["t_end"] <= span + MATCH_TOL_S else cluster_part(r["tasks"], t_max=span)
+    return cut(mix), cut(ctrl), " (both over their first %.0f s)" % span
 
 
 def frozen(ctrl, mix):
@@ -1157,7 +1162,7 @@ def report(args, R, counts):
             if not c:
                 ctrl += "; control %s %s" % (label, NOT_RUN)
                 continue
-            mix, span = matched(f2, c)
+            mix, c, span = matched(f2, c)
             ctrl += "; %s n_LL rises %s" % (label, fmt_ms(c["n_rise"]))
             if frozen(c, mix):
                 ctrl += " but that control is degenerate: its large spheres stop moving horizontally (T_L → 0)"
@@ -1177,7 +1182,7 @@ def report(args, R, counts):
         # depletion
         c = R.get("ctrl-frictionless")
         if c:
-            mix, span = matched(f2, c)
+            mix, c, span = matched(f2, c)
             zc = z_of(mix["n_rise"], c["n_rise"])
             ctrl += "; frictionless spheres and plates (small spheres kept) n_LL rises %s" % fmt_ms(c["n_rise"])
             if fin(zc):
@@ -1336,15 +1341,33 @@ def report(args, R, counts):
     w("## Controls: is the clustering depletion?\n")
     w("| run | f start | f plateau | n_LL start | n_LL plateau | n_LL rise | t_half of n_LL [s] | T_L, last third [J] | seeds |")
     w("|---|---|---|---|---|---|---|---|---|")
-    for name in ("fig2", "ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
-        c = R.get(name)
+    # the mixture over each shorter control's span too: the rows it is compared with
+    ctrl_rows = []
+    if f2:
+        ctrl_rows.append(("fig2, %.0f s" % f2["t_end"], f2, False))
+        spans = {}  # rounded span [s] -> the control's last sample time [s]
+        for n in ("ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
+            if R.get(n) and fin(R[n]["t_end"]) and R[n]["t_end"] < f2["t_end"] - MATCH_TOL_S:
+                spans.setdefault(round(R[n]["t_end"]), R[n]["t_end"])
+        for sp in sorted(spans):
+            ctrl_rows.append(("fig2, first %d s" % sp, matched(f2, R[next(n for n in ("ctrl-nosmall", "ctrl-largeonly",
+                         "ctrl-frictionless") if R.get(n) and round(R[n]["t_end"]) == sp)])[0], False))
+    else:
+        ctrl_rows.append(("fig2", None, False))
+    for name in ("ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
+        ctrl_rows.append(("%s, %.0f s" % (name, R[name]["t_end"]) if R.get(name) else name, R.get(name), True))
+    for label, c, is_ctrl in ctrl_rows:
         if c:
-            w("| %s | %s | %s | %s | %s | %s | %s | %s%s | %d |" % (name, fmt_ms(c["f_start"]), fmt_ms(c["f_plateau"]),
+            fz = False
+            if is_ctrl and f2:
+                mix, cc, _ = matched(f2, c)
+                fz = frozen(cc, mix)
+            w("| %s | %s | %s | %s | %s | %s | %s | %s%s | %d |" % (label, fmt_ms(c["f_start"]), fmt_ms(c["f_plateau"]),
               fmt_ms(c["n_start"]), fmt_ms(c["n_plateau"]), fmt_ms(c["n_rise"]),
               ("≥ " if any("not plateaued" in x for x in cluster_caveats(c, "n")) else "") + fmt_ms(c["n_t_half"]),
-              fmt_ms(c["T_L_plateau"]), " (frozen)" if f2 and c is not f2 and frozen(c, matched(f2, c)[0]) else "", c["n"]))
+              fmt_ms(c["T_L_plateau"]), " (frozen)" if fz else "", c["n"]))
         else:
-            w("| %s | %s | | | | | | | 0 |" % (name, NOT_RUN))
+            w("| %s | %s | | | | | | | 0 |" % (label, NOT_RUN))
     w("\nf is not comparable across different numbers of large spheres (the random start differs); n_LL is. "
       "A t_half is a lower bound where its run has not plateaued (its drift column in `*-seeds.tsv`). "
       "A clustering that survives without small spheres is not depletion. *Frozen*: the flat plates drive only "

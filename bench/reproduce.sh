@@ -36,10 +36,12 @@
 #   2-core host that other work shared, one thread each: the joblogs' run
 #   times sum to 41,500 s (fig2 14,000 s, fig3c-small-rs 9,700 s, fig4c's 48
 #   tasks 5,300 s, fig4b's 32 tasks 2,600 s, fig5 2,000 s, fig3b 2,000 s,
-#   ctrl-frictionless 1,600 s), about 6 hours of wall time at JOBS=2; the
-#   last 80 s of a fig2 task took 440-520 s (5.5-6.5 CPU s per simulated s:
-#   the clusters bring contacts), the last 7 s of a fig3c-small-rs task
-#   780-890 s. Plan for 6 hours, and more on a shared host.
+#   ctrl-frictionless 1,600 s); the first 80 s of four fig2 tasks ran outside
+#   the joblogs, 1,700-3,400 s each like the four logged, so the study took
+#   about 48,000 s summed, 6-7 hours of wall time at JOBS=2. The last 80 s of
+#   a fig2 task took 440-520 s (5.5-6.5 CPU s per simulated s: the clusters
+#   bring contacts), the last 7 s of a fig3c-small-rs task 780-890 s. Plan
+#   for 7 hours, and more on a shared host.
 # Cut to fit (the figure ensembles keep 8 seeds): the presets' 50-100 s runs
 # to 15-80 s (fig2 160 s), t_c = 50 us, dt = t_c/50 to t_c = 100 us,
 # dt = t_c/10 (the sensitivity rows test that), r_s - 60 % in the 96 mm box for

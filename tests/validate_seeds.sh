@@ -66,7 +66,8 @@ run_short() { # seed duration dir: one plain run, far too short for its estimate
 # beside the runs, and runs of another are removed (VL_REUSE=1 analyses them
 # as they are, and says so).
 sum=$(cksum <"$HL")
-if [ -f "$OUT/binary.cksum" ] && [ "$(cat "$OUT/binary.cksum")" != "$sum" ]; then
+# runs without a checksum beside them are of an unknown build: another one
+if [ -d "$OUT/base" ] && { [ ! -f "$OUT/binary.cksum" ] || [ "$(cat "$OUT/binary.cksum")" != "$sum" ]; }; then
   if [ "${VL_REUSE:-0}" = 1 ]; then
     echo "validate_seeds: the runs in $OUT are of another build than $HL (VL_REUSE=1: analysed as they are)"
   else
@@ -147,8 +148,8 @@ for key in ["T_s", "T_L", "P_over_T", "G_LL_contact"]:
         need = RUNS_PER_TAU * max(taus) if taus else float("nan")
         print(f"SKIP {key}: {flagged} of {len(runs)} seeds flag their error a lower bound, "
               f"fewer than {MIN_RESOLVED} have a plateau: the runs are too short for it; "
-              f"tau >= {max(taus):.3g} s (its own or the configuration's) needs more than "
-              f"{need:.0f} s of samples (VL_DURATION)")
+              f"tau >= {max(taus):.3g} s (its own or the configuration's) needs up to "
+              f"{need:.0f} s of samples (VL_DURATION), or more if tau is longer")
         continue
     check(Z_LO <= zs <= Z_HI,
           f"{key}: std of z = {zs:.3f} over the {len(zr)} seeds with a plateau, in [{Z_LO}, {Z_HI}]")
