@@ -187,7 +187,8 @@ check: deps
 
 # Longer physics validation (equilibrium depletion fit to 20 %, tracer drift),
 # then the error bars against the scatter of 12 independent seeds
-# (tests/validate_seeds.sh, 12 runs of 166 s): about an hour on two cores.
+# (tests/validate_seeds.sh, 12 runs of 661 s): 1.5-3 hours on two cores,
+# resumable (run it again to continue).
 validate: deps
 	$(Q)sh .ci/install-deps python3
 	$(Q)$(MAKE) --no-print-directory lib $(FRONTS) $(BUILD)/tests/test_equilibrium

@@ -6,9 +6,11 @@
 # presets/default.ini with VL_SET="large.volume_fraction=0.03": Fig. 3b's
 # densities in its 96 mm box, 9 large spheres, a layer that does not
 # segregate, so a run's averages are stationary; samples 10 ms apart) for
-# VL_DURATION seconds (default 166: 165 s of samples after the preset's 1 s
-# warmup, enough for the large spheres' configuration, tau ~ 0.5 s, to reach
-# its plateau in most seeds: docs/errors.md), run as
+# VL_DURATION seconds (default 661: 660 s of samples after the preset's 1 s
+# warmup, 65,536 samples: enough for the large spheres' configuration, tau
+# about 2 s, to reach its plateau at blocks of 4096 samples, 16 of them;
+# at 166 s half the seeds and at 481 s both seeds tried had none:
+# docs/errors.md), run as
 # VL_JOBS processes at a time (default 2). For T_s, T_L, P/T and G_LL at
 # contact, z_i = (x_i - mean) / err_i over the seeds whose error is not
 # flagged a lower bound must have a standard deviation in [0.7, 1.5] (for 12
@@ -26,7 +28,7 @@ set -u
 cd "$(dirname "$0")/.." || exit 2
 BUILD=${BUILD:-build}
 SEEDS=${VL_SEEDS:-12}
-DURATION=${VL_DURATION:-166}
+DURATION=${VL_DURATION:-661}
 SHORT=${VL_SHORT:-2}
 JOBS=${VL_JOBS:-2}
 PRESET=${VL_PRESET:-presets/default.ini}
