@@ -44,6 +44,8 @@ SMOOTH_WINDOW_S = 2.0
 # Runs whose last samples are this close [s] cover the same span (matched):
 # a few sample spacings.
 MATCH_TOL_S = 0.1
+# The controls of Fig. 2's clustering, in the order they are reported.
+CONTROLS = ("ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless")
 # A control whose large spheres' horizontal temperature over the plateau window
 # is below this fraction of the mixture's (fig2) has stopped moving: "frozen".
 FROZEN_FRACTION = 1e-3
@@ -826,23 +828,22 @@ def depends(R, keys, also):
     return out + "; " + also
 
 
+def drifting(t):
+    """True when a drift (mean, se, n) is resolved from 0."""
+    return bool(t) and fin(t[0]) and fin(t[1]) and abs(t[0]) > z_needed(t[2] - 1) * t[1]
+
+
 def drift_txt(t):
     """A relative drift (mean, se, n) and whether it is resolved from 0."""
-    if not (fin(t[0]) and fin(t[1])):
-        return fmt_ms(t)
-    res = abs(t[0]) > z_needed(t[2] - 1) * t[1]
-    return fmt_ms(t) + (" (resolved: still drifting)" if res else "")
+    return fmt_ms(t) + (" (resolved: still drifting)" if drifting(t) else "")
 
 
 def still_changing(g):
     """A note when a G(r) part's layer was not stationary over its samples:
     its cluster fraction or T_L resolved from 0 between the halves."""
-    parts = []
-    for key, name in (("drift_f", "cluster fraction"), ("drift_T_L", "T_L")):
-        t = g.get(key)
-        if t and fin(t[0]) and fin(t[1]) and abs(t[0]) > z_needed(t[2] - 1) * t[1]:
-            parts.append("%s %+.0f ± %.0f %%" % (name, 100 * t[0], 100 * t[1]))
-    return ", ".join(parts)
+    return ", ".join("%s %+.0f ± %.0f %%" % (name, 100 * g[key][0], 100 * g[key][1])
+                     for key, name in (("drift_f", "cluster fraction"), ("drift_T_L", "T_L"))
+                     if drifting(g.get(key)))
 
 
 def matched(mix, ctrl):
@@ -1001,7 +1002,7 @@ def analyse(args):
     R = {}
     have = {}
     # clustering: Fig. 2 and the controls
-    for name in ("fig2", "ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
+    for name in ("fig2",) + CONTROLS:
         ts = pt(name)
         if ts:
             cl = cluster_part(ts)
@@ -1342,19 +1343,16 @@ def report(args, R, counts):
     w("| run | f start | f plateau | n_LL start | n_LL plateau | n_LL rise | t_half of n_LL [s] | T_L, last third [J] | seeds |")
     w("|---|---|---|---|---|---|---|---|---|")
     # the mixture over each shorter control's span too: the rows it is compared with
-    ctrl_rows = []
+    ctrl_rows = [("fig2, %.0f s" % f2["t_end"], f2, False) if f2 else ("fig2", None, False)]
     if f2:
-        ctrl_rows.append(("fig2, %.0f s" % f2["t_end"], f2, False))
-        spans = {}  # rounded span [s] -> the control's last sample time [s]
-        for n in ("ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
-            if R.get(n) and fin(R[n]["t_end"]) and R[n]["t_end"] < f2["t_end"] - MATCH_TOL_S:
-                spans.setdefault(round(R[n]["t_end"]), R[n]["t_end"])
-        for sp in sorted(spans):
-            ctrl_rows.append(("fig2, first %d s" % sp, matched(f2, R[next(n for n in ("ctrl-nosmall", "ctrl-largeonly",
-                         "ctrl-frictionless") if R.get(n) and round(R[n]["t_end"]) == sp)])[0], False))
-    else:
-        ctrl_rows.append(("fig2", None, False))
-    for name in ("ctrl-nosmall", "ctrl-largeonly", "ctrl-frictionless"):
+        cuts = {}  # the mixture cut to a shorter control's span, by its rounded length [s]
+        for n in CONTROLS:
+            if R.get(n):
+                mix = matched(f2, R[n])[0]
+                if mix is not f2:
+                    cuts.setdefault(round(mix["t_end"]), mix)
+        ctrl_rows += [("fig2, first %d s" % sp, cuts[sp], False) for sp in sorted(cuts)]
+    for name in CONTROLS:
         ctrl_rows.append(("%s, %.0f s" % (name, R[name]["t_end"]) if R.get(name) else name, R.get(name), True))
     for label, c, is_ctrl in ctrl_rows:
         if c:

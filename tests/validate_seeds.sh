@@ -33,9 +33,9 @@ SHORT=${VL_SHORT:-2}
 JOBS=${VL_JOBS:-2}
 PRESET=${VL_PRESET:-presets/default.ini}
 OUT=${VL_OUT:-$BUILD/validate}
-DEFAULT_SET="large.volume_fraction=0.03 measure.sample_every=1000"
+OVERRIDES=${VL_SET-large.volume_fraction=0.03 measure.sample_every=1000}
 SETS=""
-for kv in ${VL_SET-$DEFAULT_SET}; do SETS="$SETS --set $kv"; done
+for kv in $OVERRIDES; do SETS="$SETS --set $kv"; done
 HL=$BUILD/vlayer-headless
 [ -x "$HL" ] || { echo "validate_seeds: $HL missing (make first)"; exit 2; }
 mkdir -p "$OUT"
@@ -54,7 +54,7 @@ SWEEP=$OUT/validate.ini
   echo "duration = $DURATION"
   echo "out = $OUT"
   echo "[set]"
-  for kv in ${VL_SET-$DEFAULT_SET}; do echo "${kv%%=*} = ${kv#*=}"; done
+  for kv in $OVERRIDES; do echo "${kv%%=*} = ${kv#*=}"; done
 } >"$SWEEP"
 
 run_short() { # seed duration dir: one plain run, far too short for its estimate
@@ -101,14 +101,8 @@ fi
 python3 - "$OUT" "$SEEDS" <<'EOF'
 import json, math, sys
 out, seeds = sys.argv[1], int(sys.argv[2])
-runs = []
-for i in range(1, seeds + 1):
-    try:
-        runs.append(json.load(open(f"{out}/base/seed-{i}/manifest.json")))
-    except OSError as e:
-        print(f"FAIL seed {i}: no manifest ({e.strerror}): its run did not finish")
-        print("0 passed, 1 failed")
-        sys.exit(1)
+# every seed is complete (the --aggregate check above)
+runs = [json.load(open(f"{out}/base/seed-{i}/manifest.json")) for i in range(1, seeds + 1)]
 passed = failed = skipped = 0
 def check(ok, what):
     global passed, failed
