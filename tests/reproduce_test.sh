@@ -167,12 +167,12 @@ near("P/T of the seed-mean G_LL: its error from the seeds", gp["fit"][1], sd_a /
 # Fig. 2's plateau: 3 seeds whose f rises linearly to the end (never a
 # plateau) must be reported not plateaued; a seed that never rises has no
 # t_half and is counted
-def series_task(name, fn):
+def series_task(name, fn, n_pts=801):
     d = os.path.join(td, name)
     os.makedirs(d)
     with open(os.path.join(d, "series.tsv"), "w") as f:
         f.write("# t_s seg_fraction seg_neighbours T_large_J\n")
-        for i in range(801):
+        for i in range(n_pts):
             t = 0.1 * i
             f.write("%.10g %.10g %.10g 1e-6\n" % (t, fn(t), 2 * fn(t)))
     return r.Task("-", 1, d)
@@ -193,19 +193,10 @@ if any("not plateaued" in c for c in cav) or not any("1 of 4 seeds never rose" i
 # matched times: a mixture run twice as long as its control, identical to it
 # over the control's span and rising after it, is compared over that span
 # (its cut n_LL rise equals the control's); uncut, it would rise more
-def long_task(name, fn, n_pts):
-    d = os.path.join(td, name)
-    os.makedirs(d)
-    with open(os.path.join(d, "series.tsv"), "w") as f:
-        f.write("# t_s seg_fraction seg_neighbours T_large_J\n")
-        for i in range(n_pts):
-            t = 0.1 * i
-            f.write("%.10g %.10g %.10g 1e-6\n" % (t, fn(t), 2 * fn(t)))
-    return r.Task("-", 1, d)
 base = lambda t, j: 0.1 + 0.3 * min(1.0, t / (10.0 + j)) + noise[j][int(round(t * 10)) % 801]
-mix = r.cluster_part([long_task("mix%d" % j, lambda t, j=j: base(t, j) + 0.005 * max(0.0, t - 80.0), 1601)
+mix = r.cluster_part([series_task("mix%d" % j, lambda t, j=j: base(t, j) + 0.005 * max(0.0, t - 80.0), 1601)
                       for j in range(3)])
-ctl = r.cluster_part([long_task("ctl%d" % j, lambda t, j=j: base(t, j), 801) for j in range(3)])
+ctl = r.cluster_part([series_task("ctl%d" % j, lambda t, j=j: base(t, j)) for j in range(3)])
 mcut, ccut, note = r.matched(mix, ctl)
 if not (abs(mcut["n_rise"][0] - ctl["n_rise"][0]) < 1e-9 and "first 80 s" in note and ccut is ctl):
     bad.append("matched: cut mixture rise %r against the control's %r, note %r" % (mcut["n_rise"], ctl["n_rise"], note))
