@@ -85,6 +85,21 @@ PARTS = [
     ("sens-mu", "sensitivity: mu", 2.0, 0.0),
     ("sens-muw", "sensitivity: mu_w", 2.0, 0.0),
 ]
+
+
+def joblog_seconds(logs, names):
+    """Seconds of every process in each part's GNU parallel joblog (LOGS/<part>.joblog):
+    a task resumed from its checkpoint has one line per process, so this counts the whole
+    cost, where manifest.json's wall_s is the last process's alone."""
+    out = {}
+    for name in names:
+        try:
+            with open(os.path.join(logs, name + ".joblog")) as f:
+                rows = [line.split("\t") for line in f.read().splitlines()[1:]]
+        except OSError:
+            continue
+        out[name] = sum(float(r[3]) for r in rows if len(r) > 3)
+    return out
 # The sensitivity scans' reference point (default.ini's own values), as
 # `--list` names it in each scan that holds it.
 REFERENCE_POINTS = [("sens-gt", "contact.tangential_damping=0.5"), ("sens-mu", "contact.friction=0.2"),
@@ -1111,6 +1126,7 @@ def analyse(args):
                         ("T_s", "T_L", "G_contact", "P_over_T", "n_rise", "n_t_half", "f_plateau")), s["n"]))
     if not args.no_plots:
         plots(args.out, have, R, log)
+    R["joblog_s"] = joblog_seconds(os.path.join(args.runs, "logs"), [name for name, *_ in PARTS])
     doc = report(args, R, counts)
     with open(args.doc, "w") as f:
         f.write(doc)
@@ -1142,6 +1158,11 @@ def report(args, R, counts):
                                         if args.wall_s else "n/a"))
     w("| the tasks' own wall times, summed | %.0f s (manifest.json `wall_s`: one thread each; of the last "
       "process where a task was resumed) |" % sum(v[3] for v in counts.values()))
+    jl = R.get("joblog_s") or {}
+    w("| the joblogs' run times, summed | %s |" % ("%.0f s (GNU parallel's `JobRuntime` of every process, resumed "
+                                                  "ones included: %s; a run made outside `make reproduce` is in "
+                                                  "none)" % (sum(jl.values()), ", ".join("%s %.0f s" % kv for kv in jl.items()))
+                                                  if jl else "n/a"))
     w("| tasks complete / all (failed) | %s |\n" % ", ".join("%s %d/%d%s" % (k, v[0], v[1], " (%d)" % v[2] if v[2] else "")
                                                             for k, v in counts.items()))
     # ---------------------------------------------------------- claims table

@@ -269,6 +269,14 @@ except Exception as e:
 for want in ("| 0.036 |", "T_dep a strong function", "t_c (T_s, z", "Second peak: per seed", "× 1.353 for the slab"):
     if doc and want not in doc:
         bad.append("the report on every part lacks %r" % want)
+# the study's cost from the joblogs: every process of a task, resumed ones included
+os.makedirs(os.path.join(td, "logs"), exist_ok=True)
+with open(os.path.join(td, "logs", "fig2.joblog"), "w") as f:
+    f.write("Seq\tHost\tStarttime\tJobRuntime\tSend\tReceive\tExitval\tSignal\tCommand\n"
+            "1\t:\t1.0\t  10.5\t0\t0\t0\t0\tx --task 0\n2\t:\t2.0\t  20.25\t0\t0\t0\t0\tx --task 0\n")
+jl = r.joblog_seconds(os.path.join(td, "logs"), ["fig2", "fig5"])
+if jl != {"fig2": 30.75}:
+    bad.append("joblog_seconds: %r, not {'fig2': 30.75}" % jl)
 import shutil
 shutil.rmtree(td, ignore_errors=True)
 print("\n".join(bad) if bad else "all near")
